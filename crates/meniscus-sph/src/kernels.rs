@@ -7,6 +7,7 @@
 
 use crate::{Real, Vec3};
 use std::f32::consts::PI;
+use wide::{CmpGt, CmpLe, f32x4};
 
 /// Müller 2003 eq. (20): `W(r) = 315 / (64 π h⁹) · (h² − r²)³`. Used for density.
 #[derive(Clone, Copy, Debug)]
@@ -190,6 +191,36 @@ impl CubicSpline {
             let f = 1.0 - q;
             (self.k * 2.0 * f * f * f, grad_q * (-self.l * f * f))
         }
+    }
+
+    /// [`Self::w_and_grad`] for four pairs at once, `d` holding the x, y and z lanes of `xᵢ − xⱼ`: the same
+    /// values up to rounding, without branches (both pieces are evaluated and selected per lane).
+    #[inline]
+    pub fn w_and_grad_x4(&self, d: [f32x4; 3]) -> (f32x4, [f32x4; 3]) {
+        let [dx, dy, dz] = d;
+        let len = (dx * dx + dy * dy + dz * dz).sqrt();
+        let q = len * self.inv_h;
+        let (one, zero) = (f32x4::ONE, f32x4::ZERO);
+        let inv_len = len.cmp_gt(f32x4::splat(1.0e-9 * self.h)).blend(one / len, zero);
+        let f = (one - q).max(zero);
+        let inner = q.cmp_le(f32x4::HALF);
+        let q2 = q * q;
+        let six = f32x4::splat(6.0);
+        let w = inner.blend(six * q2 * q - six * q2 + one, f32x4::splat(2.0) * f * f * f) * self.k;
+        let dw = inner.blend(q * (f32x4::splat(3.0) * q - f32x4::splat(2.0)), zero - f * f);
+        let scale = dw * (self.l * self.inv_h) * inv_len;
+        (w, [scale * dx, scale * dy, scale * dz])
+    }
+
+    /// [`Self::w`] for four distances `r` (m) at once.
+    #[inline]
+    pub fn w_x4(&self, r: f32x4) -> f32x4 {
+        let q = r * self.inv_h;
+        let (one, zero) = (f32x4::ONE, f32x4::ZERO);
+        let f = (one - q).max(zero);
+        let q2 = q * q;
+        let six = f32x4::splat(6.0);
+        q.cmp_le(f32x4::HALF).blend(six * q2 * q - six * q2 + one, f32x4::splat(2.0) * f * f * f) * self.k
     }
 
     /// `∇W(r)` for `r = xᵢ − xⱼ` (1/m⁴); zero at `r = 0`.

@@ -335,14 +335,17 @@ impl NeighborLists {
                     // Branch-free append into `buf`: every candidate is written, the end advances only for hits (the
                     // hit test is unpredictable: about one candidate in six is a neighbour). The point itself is a hit
                     // (unless its position is NaN) and is removed afterwards instead of being tested for each candidate.
+                    // (A local slice: the stores cannot alias the buffer's own length and pointer, which would
+                    // otherwise be reloaded for every candidate.)
+                    let out = buf.as_mut_slice();
                     let mut end = 0;
                     for &(start, stop) in ranges.iter() {
                         for (j, q) in (start..stop).zip(&pos[start..stop]) {
-                            buf[end] = j as u32;
+                            out[end] = j as u32;
                             end += usize::from((*q - p).length_squared() <= r2);
                         }
                     }
-                    let found = &buf[..end];
+                    let found = &out[..end];
                     let before = idx.len();
                     match found.binary_search(&(me as u32)) {
                         Ok(at) => {

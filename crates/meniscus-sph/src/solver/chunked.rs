@@ -4,7 +4,6 @@
 //! chunk order. The result depends only on the chunk size, never on the number of threads or on scheduling,
 //! so runs are bit-identical (a requirement for resuming from checkpoints).
 
-use crate::neighbors::NeighborLists;
 use crate::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -23,16 +22,16 @@ pub fn ordered_sum(partials: &[f64]) -> f64 {
 
 /// Calls `f(first, per, per2, pairs)` on disjoint particle ranges in parallel: `per` and `per2` are the slices of
 /// two per-particle arrays for particles `first..first + per.len()` and `pairs` the slice of per-pair data for their
-/// neighbours (CSR offsets of `lists`). Splits recursively, so no buffer is allocated.
+/// neighbours (particle i's at `offsets[i]..offsets[i + 1]`, CSR). Splits recursively, so no buffer is allocated.
 pub fn for_each_with_pairs<P: Send, Q: Send, T: Send>(
-    lists: &NeighborLists,
+    offsets: &[u32],
     per: &mut [P],
     per2: &mut [Q],
     pairs: &mut [T],
     f: &(impl Fn(usize, &mut [P], &mut [Q], &mut [T]) + Sync),
 ) {
     assert_eq!(per.len(), per2.len(), "two per-particle arrays of one length");
-    split(lists.offsets(), 0, per, per2, pairs, f);
+    split(offsets, 0, per, per2, pairs, f);
 }
 
 fn split<P: Send, Q: Send, T: Send>(
@@ -95,7 +94,7 @@ pub fn chunked_vec3_sum(n: usize, partials: &mut Vec<[f64; 3]>, f: impl Fn(usize
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::neighbors::UniformGrid;
+    use crate::neighbors::{NeighborLists, UniformGrid};
     use crate::{Aabb, Real, Vec3};
 
     #[test]
@@ -110,7 +109,7 @@ mod tests {
         let mut per = vec![0u32; points.len()];
         let mut per2 = vec![0usize; points.len()];
         let mut pairs = vec![0u32; lists.total_pairs()];
-        for_each_with_pairs(&lists, &mut per, &mut per2, &mut pairs, &|first, per, per2, pairs| {
+        for_each_with_pairs(lists.offsets(), &mut per, &mut per2, &mut pairs, &|first, per, per2, pairs| {
             let base = lists.offsets()[first];
             for (k, (count, second)) in per.iter_mut().zip(per2.iter_mut()).enumerate() {
                 let i = first + k;

@@ -20,6 +20,7 @@
 use super::chunked::{CHUNK, chunked_sum2, chunked_vec3_sum, for_each_with_pairs};
 use super::muller2003::lattice_sum;
 use super::nonpressure::NonPressure;
+use super::pair_blocks::{self, PairBlocks};
 use super::{Environment, FluidNeighbors, Solver, StepReport};
 use crate::boundary::{BoundaryParticles, MovingBoundary, SolidPose};
 use crate::kernels::CubicSpline;
@@ -74,8 +75,8 @@ pub struct Dfsph {
     applied_v: Vec<Real>,
     applied_p: Vec<Real>,
     sites: Vec<Site>,
-    /// m ∇Wᵢⱼ for every fluid pair, aligned with the neighbour lists (kg/m⁴).
-    grads: Vec<Vec3>,
+    /// The fluid pairs with their m ∇Wᵢⱼ (kg/m⁴), in blocks of four.
+    pairs: PairBlocks,
     /// The two warm starts' pressure accelerations (divergence, constant density), summed in the density pass
     /// (m/s², see [`Dfsph::apply_warm_start`]).
     warm_acc: Vec<[Vec3; 2]>,
@@ -109,7 +110,7 @@ impl Dfsph {
             applied_v: Vec::new(),
             applied_p: Vec::new(),
             sites: Vec::new(),
-            grads: Vec::new(),
+            pairs: PairBlocks::default(),
             warm_acc: Vec::new(),
             residual: Vec::new(),
             k_iter: Vec::new(),
@@ -138,9 +139,9 @@ impl Dfsph {
         &self.moving
     }
 
-    fn resize(&mut self, n: usize, pairs: usize) {
+    fn resize(&mut self, n: usize, lists: &NeighborLists) {
         self.sites.resize(n, Site::default());
-        self.grads.resize(pairs, Vec3::ZERO);
+        self.pairs.lay_out(lists);
         self.warm_acc.resize(n, [Vec3::ZERO; 2]);
         self.residual.resize(n, 0.0);
         self.k_iter.resize(n, 0.0);
@@ -161,102 +162,69 @@ impl Dfsph {
         let boundary = &self.boundary;
         let moving = &self.moving;
         let h = kernel.support();
-        let offsets = lists.offsets();
-        for_each_with_pairs(
-            lists,
-            &mut self.sites,
-            &mut self.warm_acc,
-            &mut self.grads,
-            &|first, sites, warm, grads| {
-                let base = offsets[first] as usize;
-                for (k, (site, warm)) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
-                    let i = first + k;
-                    let xi = x[i];
-                    let mut rho = m * kernel.w_zero();
-                    let (mut grad_sum, mut grad_sq) = (Vec3::ZERO, 0.0);
-                    let pairs = offsets[i] as usize - base..offsets[i + 1] as usize - base;
-                    for (&j, slot) in lists.of(i).iter().zip(&mut grads[pairs.clone()]) {
-                        let (w, g) = kernel.w_and_grad(xi - x[j as usize]);
-                        let gm = m * g;
-                        rho += m * w;
-                        *slot = gm;
-                        grad_sum += gm;
-                        grad_sq += gm.length_squared();
-                    }
-                    // Fluid→boundary sums, found at every step (container walls from their tables or lattice, other
-                    // static boundary particles in their grid): their whole contribution to the solves is ρ and
-                    // Σᵦ ψᵦ∇Wᵢᵦ, so no list is stored.
-                    let walls = boundary.density_sums(xi, kernel);
-                    rho += walls.density;
-                    let mut bgrad = walls.grad;
-                    let mut boundary_count = walls.count;
-                    // Moving solids: the same sums, plus their velocities' share of the density rate.
-                    let mut flux = 0.0;
-                    let static_count = boundary_count;
-                    if !moving.is_empty() {
-                        moving.grid.for_each_within(xi, h, |b, xb| {
-                            let (w, g) = kernel.w_and_grad(xi - xb);
-                            let psi = moving.psi[b as usize];
-                            rho += psi * w;
-                            bgrad += psi * g;
-                            flux += psi * moving.velocities[b as usize].dot(g);
-                            boundary_count += 1;
-                        });
-                    }
-                    // The factor αᵢ: static boundary particles enter the summed gradient only (they do not move).
-                    let denom = (grad_sum + bgrad).length_squared() + grad_sq;
-                    *site = Site {
-                        rho,
-                        alpha: if denom > 1.0e-9 * grad_sq.max(Real::MIN_POSITIVE) { 1.0 / denom } else { 0.0 },
-                        boundary_grad: bgrad,
-                        boundary_flux: flux,
-                        neighbors: lists.of(i).len() as u32 + boundary_count,
-                        near_moving: boundary_count > static_count,
-                    };
-                    // Warm starts: κ̃ = factor · stored κ̃ (the values `apply_warm_start` sets), in the velocity pass's
-                    // order of summation.
-                    let (fv, fp) = (DIVERGENCE_WARM_START, PRESSURE_WARM_START);
-                    let (kv, kp) = (fv * kappa_v[i], fp * kappa[i]);
-                    let (mut av, mut ap) = (kv * bgrad, kp * bgrad);
-                    for (&j, g) in lists.of(i).iter().zip(&grads[pairs]) {
-                        let j = j as usize;
-                        av += (kv + fv * kappa_v[j]) * *g;
-                        ap += (kp + fp * kappa[j]) * *g;
-                    }
-                    *warm = [av, ap];
+        let (offsets, blocks) = self.pairs.parts_mut();
+        for_each_with_pairs(offsets, &mut self.sites, &mut self.warm_acc, blocks, &|first, sites, warm, blocks| {
+            let base = offsets[first] as usize;
+            for (k, (site, warm)) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
+                let i = first + k;
+                let xi = x[i];
+                let mine = &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base];
+                let fluid = pair_blocks::fill(mine, i, lists.of(i), x, kernel, m);
+                let (mut rho, grad_sum, grad_sq) = (m * kernel.w_zero() + fluid.density, fluid.grad_sum, fluid.grad_sq);
+                // Fluid→boundary sums, found at every step (container walls from their tables or lattice, other
+                // static boundary particles in their grid): their whole contribution to the solves is ρ and
+                // Σᵦ ψᵦ∇Wᵢᵦ, so no list is stored.
+                let walls = boundary.density_sums(xi, kernel);
+                rho += walls.density;
+                let mut bgrad = walls.grad;
+                let mut boundary_count = walls.count;
+                // Moving solids: the same sums, plus their velocities' share of the density rate.
+                let mut flux = 0.0;
+                let static_count = boundary_count;
+                if !moving.is_empty() {
+                    moving.grid.for_each_within(xi, h, |b, xb| {
+                        let (w, g) = kernel.w_and_grad(xi - xb);
+                        let psi = moving.psi[b as usize];
+                        rho += psi * w;
+                        bgrad += psi * g;
+                        flux += psi * moving.velocities[b as usize].dot(g);
+                        boundary_count += 1;
+                    });
                 }
-            },
-        );
+                // The factor αᵢ: static boundary particles enter the summed gradient only (they do not move).
+                let denom = (grad_sum + bgrad).length_squared() + grad_sq;
+                *site = Site {
+                    rho,
+                    alpha: if denom > 1.0e-9 * grad_sq.max(Real::MIN_POSITIVE) { 1.0 / denom } else { 0.0 },
+                    boundary_grad: bgrad,
+                    boundary_flux: flux,
+                    neighbors: lists.of(i).len() as u32 + boundary_count,
+                    near_moving: boundary_count > static_count,
+                };
+                // Warm starts: κ̃ = factor · stored κ̃ (the values `apply_warm_start` sets).
+                let (fv, fp) = (DIVERGENCE_WARM_START, PRESSURE_WARM_START);
+                let [sv, sp] = pair_blocks::symmetric2(mine, [kappa_v, kappa], i);
+                let (av, ap) = (fv * (kappa_v[i] * bgrad + sv), fp * (kappa[i] * bgrad + sp));
+                *warm = [av, ap];
+            }
+        });
         particles.densities.par_iter_mut().zip(self.sites.par_iter()).for_each(|(d, s)| *d = s.rho);
     }
 
     /// Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + Σᵦ ψᵦ (vᵢ − vᵦ)·∇Wᵢᵦ (the SPH continuity equation; vᵦ = 0 for static
     /// boundary particles, the solid's velocity for moving ones — Akinci et al. 2012, eq. 6 differentiated).
     #[inline]
-    fn density_rate(&self, lists: &NeighborLists, v: &[Vec3], i: usize) -> Real {
-        let offsets = lists.offsets();
-        let pairs = offsets[i] as usize..offsets[i + 1] as usize;
+    fn density_rate(&self, v: &[Vec3], i: usize) -> Real {
         let vi = v[i];
         let site = &self.sites[i];
-        let mut rate = vi.dot(site.boundary_grad) - site.boundary_flux;
-        for (&j, g) in lists.of(i).iter().zip(&self.grads[pairs]) {
-            rate += (vi - v[j as usize]).dot(*g);
-        }
-        rate
+        vi.dot(site.boundary_grad) - site.boundary_flux + pair_blocks::divergence(self.pairs.of(i), v, vi)
     }
 
     /// One residual pass. Constant-density solver: residual ρ*ᵢ − ρ₀ with
     /// ρ*ᵢ = ρᵢ + Δt Dρᵢ/Dt, stiffness κ̃ᵢ = residual · αᵢ / Δt². Divergence-free solver: residual
     /// Dρᵢ/Dt (0 at the free surface), κ̃ᵢ = residual · αᵢ / Δt; only positive residuals count (compression).
     /// Stores the increments κ̃ᵢ in `k_iter` and returns the sum of the residuals.
-    fn residual_pass(
-        &mut self,
-        particles: &FluidParticles,
-        lists: &NeighborLists,
-        dt: Real,
-        rho0: Real,
-        divergence: bool,
-    ) -> f64 {
+    fn residual_pass(&mut self, particles: &FluidParticles, dt: Real, rho0: Real, divergence: bool) -> f64 {
         let v = &particles.velocities;
         let mut residual = std::mem::take(&mut self.residual);
         let mut k_iter = std::mem::take(&mut self.k_iter);
@@ -267,7 +235,7 @@ impl Dfsph {
             for (k, (r, delta)) in res.iter_mut().zip(ks.iter_mut()).enumerate() {
                 let i = first + k;
                 let site = this.sites[i];
-                let rate = this.density_rate(lists, v, i);
+                let rate = this.density_rate(v, i);
                 let (value, scale) = if divergence {
                     let ok = site.neighbors as usize >= MIN_NEIGHBORS_FOR_DIVERGENCE;
                     (if ok { rate } else { 0.0 }, 1.0 / dt)
@@ -291,15 +259,10 @@ impl Dfsph {
     /// The velocity update of both solves (both [BK17] solvers):
     /// vᵢ −= Δt (Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ + κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ), with the increments κ̃ from `k_iter`; adds κ̃ᵢ into the
     /// accumulated `sum`.
-    fn velocity_pass(&self, particles: &mut FluidParticles, lists: &NeighborLists, dt: Real, sum: &mut [Real]) {
-        let offsets = lists.offsets();
+    fn velocity_pass(&self, particles: &mut FluidParticles, dt: Real, sum: &mut [Real]) {
         let update = |i: usize, v: &mut Vec3| -> Real {
             let ki = self.k_iter[i];
-            let pairs = offsets[i] as usize..offsets[i + 1] as usize;
-            let mut acc = ki * self.sites[i].boundary_grad;
-            for (&j, g) in lists.of(i).iter().zip(&self.grads[pairs]) {
-                acc += (ki + self.k_iter[j as usize]) * *g;
-            }
+            let acc = ki * self.sites[i].boundary_grad + pair_blocks::symmetric(self.pairs.of(i), &self.k_iter, ki);
             *v -= dt * acc;
             ki
         };
@@ -346,14 +309,7 @@ impl Dfsph {
 
     /// Iterates one of the two solves to its tolerance; returns the iterations made and the final mean
     /// residual, relative (predicted compression, or Δt Dρ/Dt / ρ₀).
-    fn solve(
-        &mut self,
-        particles: &mut FluidParticles,
-        lists: &NeighborLists,
-        dt: Real,
-        rho0: Real,
-        divergence: bool,
-    ) -> (u32, Real) {
+    fn solve(&mut self, particles: &mut FluidParticles, dt: Real, rho0: Real, divergence: bool) -> (u32, Real) {
         let n = particles.len().max(1) as f64;
         let p = self.params;
         let (eta, min_iter, max_iter, warm) = if divergence {
@@ -368,13 +324,13 @@ impl Dfsph {
             (p.max_density_error as f64 * rho0 as f64, p.min_iterations, p.max_iterations, PRESSURE_WARM_START)
         };
         self.apply_warm_start(particles, dt, divergence, warm);
-        let mut error = self.residual_pass(particles, lists, dt, rho0, divergence) / n;
+        let mut error = self.residual_pass(particles, dt, rho0, divergence) / n;
         let mut iterations = 0;
         while (error > eta || iterations < min_iter) && iterations < max_iter {
             let mut sum = std::mem::take(if divergence { &mut self.kappa_v } else { &mut self.kappa });
-            self.velocity_pass(particles, lists, dt, &mut sum);
+            self.velocity_pass(particles, dt, &mut sum);
             *(if divergence { &mut self.kappa_v } else { &mut self.kappa }) = sum;
-            error = self.residual_pass(particles, lists, dt, rho0, divergence) / n;
+            error = self.residual_pass(particles, dt, rho0, divergence) / n;
             iterations += 1;
         }
         let stored = if divergence { &self.kappa_v } else { &self.kappa };
@@ -445,7 +401,7 @@ impl Solver for Dfsph {
         if self.last_dt <= 0.0 {
             self.last_dt = env.time_step.max_dt;
         }
-        self.resize(particles.len(), lists.total_pairs());
+        self.resize(particles.len(), lists);
         if !self.moving.is_empty() {
             self.moving.place(self.time as Real);
         }
@@ -453,12 +409,8 @@ impl Solver for Dfsph {
         self.compute_densities_and_factors(particles, lists);
         particles.pressures.fill(0.0);
         // Step 2 (divergence-free solver): divergence-free velocities.
-        let (divergence_iterations, final_divergence_error) = if self.params.divergence_solve {
-            self.solve(particles, lists, self.last_dt, rho0, true)
-        } else {
-            (0, 0.0)
-        };
-        // Step 3 : non-pressure accelerations, adaptive Δt, predicted velocities.
+        let (divergence_iterations, final_divergence_error) =
+            if self.params.divergence_solve { self.solve(particles, self.last_dt, rho0, true) } else { (0, 0.0) };
         let wall_friction = NonPressure {
             gravity: env.gravity,
             viscosity: env.fluid.viscosity,
@@ -468,8 +420,7 @@ impl Solver for Dfsph {
         }
         .compute(
             particles,
-            lists,
-            &self.grads,
+            &self.pairs,
             &self.boundary,
             &self.moving,
             &self.kernel,
@@ -479,7 +430,7 @@ impl Solver for Dfsph {
         let wall_friction = particles.mass * dt * wall_friction;
         let friction = self.body_friction(particles, dt);
         // Step 4 (constant-density solver): constant density; its warm start first predicts v* = v + Δt a.
-        let (pressure_iterations, final_density_error) = self.solve(particles, lists, dt, rho0, false);
+        let (pressure_iterations, final_density_error) = self.solve(particles, dt, rho0, false);
         // Moving solids: the fluid's reaction (Akinci et al. 2012); rigid bodies integrate it with gravity and
         // contacts.
         let impulses = Impulses {

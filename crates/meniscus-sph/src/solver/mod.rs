@@ -4,6 +4,7 @@ pub mod chunked;
 pub mod dfsph_bender2017;
 pub mod muller2003;
 pub mod nonpressure;
+pub mod pair_blocks;
 
 use crate::neighbors::{NeighborLists, UniformGrid};
 use crate::particles::FluidParticles;

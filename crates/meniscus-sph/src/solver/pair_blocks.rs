@@ -1,0 +1,285 @@
+//! The fluid pairs of one step, four at a time: each particle's neighbours are packed into blocks of four
+//! lanes holding the neighbour indices and the cached m∇Wᵢⱼ, lane-major (`f32x4` per component, one 64-byte
+//! cache line per block), so every pair sweep of the implicit solvers runs four pairs per SIMD instruction
+//! (`wide`: SSE2 on x86-64, NEON on aarch64).
+//!
+//! A particle with n neighbours gets ⌈n/4⌉ blocks; the unused lanes of its last block point at the particle
+//! itself with a zero gradient, so they add exactly zero to every sum below (each is linear in ∇Wᵢⱼ).
+
+use crate::kernels::CubicSpline;
+use crate::neighbors::NeighborLists;
+use crate::{Real, Vec3};
+use wide::f32x4;
+
+/// Lanes per block.
+pub const LANES: usize = 4;
+
+/// Four fluid pairs (i, j) of one particle i.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairBlock {
+    /// Neighbour indices j; an unused lane holds i.
+    pub j: [u32; LANES],
+    /// The x, y and z lanes of m∇Wᵢⱼ (kg/m⁴); zero in unused lanes.
+    pub grad: [f32x4; 3],
+}
+
+impl PairBlock {
+    /// `f(j)` gathered into lanes.
+    #[inline]
+    pub fn gather(&self, f: impl Fn(usize) -> Real) -> f32x4 {
+        let [a, b, c, d] = self.j;
+        f32x4::new([f(a as usize), f(b as usize), f(c as usize), f(d as usize)])
+    }
+
+    /// The x, y and z lanes of `values[j]`.
+    #[inline]
+    pub fn gather_vec3(&self, values: &[Vec3]) -> [f32x4; 3] {
+        let [a, b, c, d] = self.j;
+        let (a, b, c, d) = (values[a as usize], values[b as usize], values[c as usize], values[d as usize]);
+        [f32x4::new([a.x, b.x, c.x, d.x]), f32x4::new([a.y, b.y, c.y, d.y]), f32x4::new([a.z, b.z, c.z, d.z])]
+    }
+
+    /// Lanes of `a · m∇Wᵢⱼ` for a vector `a` given in lanes.
+    #[inline]
+    pub fn dot(&self, a: [f32x4; 3]) -> f32x4 {
+        a[0] * self.grad[0] + a[1] * self.grad[1] + a[2] * self.grad[2]
+    }
+}
+
+/// The per-step pair blocks of every particle, in the particle order of the neighbour lists.
+#[derive(Debug, Default)]
+pub struct PairBlocks {
+    /// Particle i's blocks are `blocks[offsets[i]..offsets[i + 1]]`.
+    offsets: Vec<u32>,
+    blocks: Vec<PairBlock>,
+}
+
+impl PairBlocks {
+    /// Sizes the blocks for `lists` (their contents are filled by [`fill`]); reuses the buffers, so once
+    /// grown it allocates nothing.
+    pub fn lay_out(&mut self, lists: &NeighborLists) {
+        let n = lists.offsets().len().saturating_sub(1);
+        self.offsets.clear();
+        self.offsets.push(0);
+        let mut total = 0u32;
+        for w in lists.offsets().windows(2) {
+            total += (w[1] - w[0]).div_ceil(LANES as u32);
+            self.offsets.push(total);
+        }
+        debug_assert_eq!(self.offsets.len(), n + 1);
+        self.blocks.resize(total as usize, PairBlock::default());
+    }
+
+    /// Particle i's blocks.
+    #[inline]
+    pub fn of(&self, i: usize) -> &[PairBlock] {
+        &self.blocks[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// The block offsets and all blocks, writable (for [`super::chunked::for_each_with_pairs`]).
+    pub fn parts_mut(&mut self) -> (&[u32], &mut [PairBlock]) {
+        (&self.offsets, &mut self.blocks)
+    }
+
+    /// Number of blocks.
+    pub fn len(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// True when there are no pairs.
+    pub fn is_empty(&self) -> bool {
+        self.blocks.is_empty()
+    }
+}
+
+/// Sums of [`fill`] for one particle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FluidSums {
+    /// Σⱼ m Wᵢⱼ (kg/m³), without the particle's own share.
+    pub density: Real,
+    /// Σⱼ m∇Wᵢⱼ (kg/m⁴).
+    pub grad_sum: Vec3,
+    /// Σⱼ |m∇Wᵢⱼ|² (kg²/m⁸).
+    pub grad_sq: Real,
+}
+
+/// Writes particle `i`'s blocks (`blocks`, ⌈|js|/4⌉ of them) from its neighbours `js` at positions `x`, with
+/// particle mass `m` (kg), and returns their density and gradient sums.
+#[inline]
+pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3], kernel: &CubicSpline, m: Real) -> FluidSums {
+    let xi = x[i];
+    // An unused lane sits at twice the support: W = ∇W = 0 there.
+    let far = 2.0 * kernel.support();
+    let (mut rho, mut sq) = (f32x4::ZERO, f32x4::ZERO);
+    let mut sum = [f32x4::ZERO; 3];
+    for (block, chunk) in blocks.iter_mut().zip(js.chunks(LANES)) {
+        let mut j = [i as u32; LANES];
+        let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
+        for (k, &jk) in chunk.iter().enumerate() {
+            let r = xi - x[jk as usize];
+            j[k] = jk;
+            (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
+        }
+        let (w, g) = kernel.w_and_grad_x4(d.map(f32x4::new));
+        let grad = g.map(|c| c * m);
+        rho += w;
+        for (s, c) in sum.iter_mut().zip(grad) {
+            *s += c;
+        }
+        sq += grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2];
+        *block = PairBlock { j, grad };
+    }
+    FluidSums { density: m * rho.reduce_add(), grad_sum: lanes_sum(sum), grad_sq: sq.reduce_add() }
+}
+
+/// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation.
+#[inline]
+pub fn divergence(blocks: &[PairBlock], v: &[Vec3], vi: Vec3) -> Real {
+    let vi = [f32x4::splat(vi.x), f32x4::splat(vi.y), f32x4::splat(vi.z)];
+    let mut acc = f32x4::ZERO;
+    for b in blocks {
+        let vj = b.gather_vec3(v);
+        acc += b.dot([vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
+    }
+    acc.reduce_add()
+}
+
+/// Σⱼ (kᵢ + kⱼ) m∇Wᵢⱼ over `blocks`: the symmetric pressure sum, for any per-particle stiffness `k`.
+#[inline]
+pub fn symmetric(blocks: &[PairBlock], k: &[Real], ki: Real) -> Vec3 {
+    let ki = f32x4::splat(ki);
+    let mut acc = [f32x4::ZERO; 3];
+    for b in blocks {
+        let c = ki + b.gather(|j| k[j]);
+        for (a, g) in acc.iter_mut().zip(b.grad) {
+            *a += c * g;
+        }
+    }
+    lanes_sum(acc)
+}
+
+/// [`symmetric`] for two stiffness fields in one sweep.
+#[inline]
+pub fn symmetric2(blocks: &[PairBlock], k: [&[Real]; 2], i: usize) -> [Vec3; 2] {
+    let ki = [f32x4::splat(k[0][i]), f32x4::splat(k[1][i])];
+    let mut acc = [[f32x4::ZERO; 3]; 2];
+    for b in blocks {
+        for ((acc, kf), ki) in acc.iter_mut().zip(k).zip(ki) {
+            let c = ki + b.gather(|j| kf[j]);
+            for (a, g) in acc.iter_mut().zip(b.grad) {
+                *a += c * g;
+            }
+        }
+    }
+    acc.map(lanes_sum)
+}
+
+/// The vector whose components are the lane sums of `v`.
+#[inline]
+pub fn lanes_sum(v: [f32x4; 3]) -> Vec3 {
+    Vec3::new(v[0].reduce_add(), v[1].reduce_add(), v[2].reduce_add())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbors::UniformGrid;
+    use crate::{Aabb, Vec3};
+
+    /// A jittered block of particles, its neighbour lists at support `h`, and filled pair blocks.
+    fn setup(h: Real) -> (Vec<Vec3>, NeighborLists, PairBlocks, Vec<FluidSums>, CubicSpline) {
+        let points: Vec<Vec3> = (0..1500)
+            .map(|i| {
+                let jitter = ((i * 7919 % 101) as Real / 101.0 - 0.5) * 0.01;
+                Vec3::new((i % 11) as Real, (i / 11 % 12) as Real, (i / 132) as Real) * 0.05 + Vec3::splat(jitter)
+            })
+            .collect();
+        let mut grid = UniformGrid::new(Aabb::from_points(&points).unwrap(), h);
+        grid.rebuild(&points);
+        let mut lists = NeighborLists::new();
+        lists.rebuild(&grid, &points, h, true);
+        let kernel = CubicSpline::new(h);
+        let mut blocks = PairBlocks::default();
+        blocks.lay_out(&lists);
+        let mut sums = Vec::new();
+        let (offsets, all) = blocks.parts_mut();
+        let offsets = offsets.to_vec();
+        for i in 0..points.len() {
+            let mine = &mut all[offsets[i] as usize..offsets[i + 1] as usize];
+            sums.push(fill(mine, i, lists.of(i), &points, &kernel, 0.125));
+        }
+        (points, lists, blocks, sums, kernel)
+    }
+
+    fn close(a: Vec3, b: Vec3, scale: Real) -> bool {
+        (a - b).length() <= 1e-5 * scale
+    }
+
+    #[test]
+    fn blocks_reproduce_the_scalar_kernel_sums() {
+        let (x, lists, blocks, sums, kernel) = setup(0.1);
+        let m = 0.125;
+        assert!(lists.total_pairs() > 20_000);
+        for i in 0..x.len() {
+            let (mut rho, mut grad, mut sq) = (0.0, Vec3::ZERO, 0.0);
+            for &j in lists.of(i) {
+                let (w, g) = kernel.w_and_grad(x[i] - x[j as usize]);
+                rho += m * w;
+                grad += m * g;
+                sq += (m * g).length_squared();
+            }
+            let s = sums[i];
+            assert!((s.density - rho).abs() <= 1e-5 * rho.max(1.0), "particle {i}: {} vs {rho}", s.density);
+            assert!(close(s.grad_sum, grad, sq.sqrt().max(1.0)), "particle {i}");
+            assert!((s.grad_sq - sq).abs() <= 1e-5 * sq.max(1.0), "particle {i}");
+            assert_eq!(blocks.of(i).len(), lists.of(i).len().div_ceil(LANES));
+        }
+    }
+
+    #[test]
+    fn unused_lanes_are_the_particle_itself_with_zero_gradient() {
+        let (_, lists, blocks, _, _) = setup(0.1);
+        let mut padded = 0;
+        for i in 0..lists.offsets().len() - 1 {
+            let used = lists.of(i).len();
+            for (b, block) in blocks.of(i).iter().enumerate() {
+                for lane in 0..LANES {
+                    if b * LANES + lane >= used {
+                        padded += 1;
+                        assert_eq!(block.j[lane], i as u32);
+                        assert!(block.grad.iter().all(|g| g.to_array()[lane] == 0.0));
+                    } else {
+                        assert_eq!(block.j[lane], lists.of(i)[b * LANES + lane]);
+                    }
+                }
+            }
+        }
+        assert!(padded > 0, "the test set has no partial block");
+    }
+
+    #[test]
+    fn sweeps_match_their_scalar_sums() {
+        let (x, lists, blocks, _, kernel) = setup(0.1);
+        let m = 0.125;
+        let v: Vec<Vec3> = x.iter().map(|p| Vec3::new(p.y.sin(), p.z * p.x, -p.x)).collect();
+        let k: Vec<Real> = x.iter().map(|p| 1.0 + p.x - p.y * p.z).collect();
+        let k2: Vec<Real> = k.iter().map(|k| 2.0 - k).collect();
+        for i in 0..x.len() {
+            let (mut div, mut sym, mut sym2) = (0.0, Vec3::ZERO, Vec3::ZERO);
+            let mut scale = 1.0 as Real;
+            for &j in lists.of(i) {
+                let j = j as usize;
+                let g = m * kernel.grad(x[i] - x[j]);
+                div += (v[i] - v[j]).dot(g);
+                sym += (k[i] + k[j]) * g;
+                sym2 += (k2[i] + k2[j]) * g;
+                scale += g.length();
+            }
+            let d = divergence(blocks.of(i), &v, v[i]);
+            assert!((d - div).abs() <= 1e-5 * scale * 4.0, "particle {i}: {d} vs {div}");
+            assert!(close(symmetric(blocks.of(i), &k, k[i]), sym, 4.0 * scale), "particle {i}");
+            let [a, b] = symmetric2(blocks.of(i), [&k, &k2], i);
+            assert!(close(a, sym, 4.0 * scale) && close(b, sym2, 4.0 * scale), "particle {i}");
+        }
+    }
+}
