@@ -411,6 +411,7 @@ impl Solver for Dfsph {
         // Step 2 (divergence-free solver): divergence-free velocities.
         let (divergence_iterations, final_divergence_error) =
             if self.params.divergence_solve { self.solve(particles, self.last_dt, rho0, true) } else { (0, 0.0) };
+        // Step 3 : non-pressure accelerations, adaptive Δt, predicted velocities.
         let wall_friction = NonPressure {
             gravity: env.gravity,
             viscosity: env.fluid.viscosity,
