@@ -2,7 +2,8 @@
 //!
 //! Particles are binned by a counting sort over linear cell indices (x fastest), so the particles of a row of
 //! three cells along x are contiguous: a query visits 9 contiguous ranges instead of 27 cells. The sorted copy of
-//! the positions lives in the grid, so the inner loop streams memory. Neighbour lists are stored compressed
+//! the positions lives in the grid, also as one array per axis, so the list sweep streams memory and tests four
+//! candidates per SIMD instruction. Neighbour lists are stored compressed
 //! (CSR: one offset array, one index array) and rebuilt in parallel with rayon, reusing their buffers.
 //!
 //! [`brute_force_neighbors`] is the O(N²) oracle the grid is tested against.
@@ -10,9 +11,13 @@
 use crate::{Aabb, Real, Vec3};
 use glam::Vec3A;
 use rayon::prelude::*;
+use wide::{CmpLe, f32x4};
 
 /// Particles per rayon task when building neighbour lists.
 const CHUNK: usize = 256;
+
+/// Candidates tested at once by the list sweep (SIMD lanes).
+const LANES: usize = 4;
 
 /// Candidates tested per batch in [`UniformGrid::for_each_within`] (a power of two).
 const BATCH: usize = 64;
@@ -29,6 +34,9 @@ pub struct UniformGrid {
     sorted_index: Vec<u32>,
     /// Positions in sorted order, 16-byte aligned so the distance tests use SIMD.
     sorted_position: Vec<Vec3A>,
+    /// The x, y and z coordinates of the sorted positions, each followed by [`LANES`] padding entries at
+    /// infinity, so the list sweep loads four candidates at a time without a bounds case.
+    sorted_lanes: [Vec<Real>; 3],
     /// Linear cell index of each sorted slot (non-decreasing).
     sorted_cell: Vec<u32>,
     cell_of: Vec<u32>,
@@ -52,6 +60,7 @@ impl UniformGrid {
             cell_start: vec![0; cells + 1],
             sorted_index: Vec::new(),
             sorted_position: Vec::new(),
+            sorted_lanes: Default::default(),
             sorted_cell: Vec::new(),
             cell_of: Vec::new(),
             cursor: Vec::new(),
@@ -113,6 +122,12 @@ impl UniformGrid {
         }
         self.cell_of = cell_of;
         self.cursor = cursor;
+        let sorted = &self.sorted_position;
+        self.sorted_lanes.par_iter_mut().enumerate().for_each(|(axis, lane)| {
+            lane.clear();
+            lane.extend(sorted.iter().map(|p| p[axis]));
+            lane.extend([Real::INFINITY; LANES]);
+        });
     }
 
     /// Original particle index of each sorted slot: the permutation (`perm[slot] = old index`) that puts the
@@ -328,24 +343,14 @@ impl NeighborLists {
                         current = cell;
                         grid.rows_around(cell as usize, reach, ranges);
                         let candidates: usize = ranges.iter().map(|&(start, stop)| stop - start).sum();
-                        if buf.len() < candidates {
-                            buf.resize(candidates, 0);
+                        if buf.len() < candidates + LANES {
+                            buf.resize(candidates + LANES, 0);
                         }
                     }
-                    // Branch-free append into `buf`: every candidate is written, the end advances only for hits (the
-                    // hit test is unpredictable: about one candidate in six is a neighbour). The point itself is a hit
-                    // (unless its position is NaN) and is removed afterwards instead of being tested for each candidate.
-                    // (A local slice: the stores cannot alias the buffer's own length and pointer, which would
-                    // otherwise be reloaded for every candidate.)
-                    let out = buf.as_mut_slice();
-                    let mut end = 0;
-                    for &(start, stop) in ranges.iter() {
-                        for (j, q) in (start..stop).zip(&pos[start..stop]) {
-                            out[end] = j as u32;
-                            end += usize::from((*q - p).length_squared() <= r2);
-                        }
-                    }
-                    let found = &out[..end];
+                    let end = sweep_rows(&grid.sorted_lanes, ranges, p, r2, buf.as_mut_slice());
+                    // The point itself is a hit (unless its position is NaN) and is removed here instead of being
+                    // tested for each candidate.
+                    let found = &buf[..end];
                     let before = idx.len();
                     match found.binary_search(&(me as u32)) {
                         Ok(at) => {
@@ -360,6 +365,35 @@ impl NeighborLists {
         );
         self.gather_scratch(n);
     }
+}
+
+/// Writes into `out` the slots of `ranges` (rows of sorted slots) whose positions in `lanes` lie within
+/// √`r2` of `p`, in slot order, and returns their count; `out` must hold the candidates plus [`LANES`].
+/// Four candidates are tested per SIMD instruction; the hits are appended without branching (the test is
+/// unpredictable: about one candidate in six is a neighbour): every lane is written, the end advances only
+/// for hits.
+#[inline]
+fn sweep_rows(lanes: &[Vec<Real>; 3], ranges: &[(usize, usize)], p: Vec3A, r2: Real, out: &mut [u32]) -> usize {
+    let [xs, ys, zs] = lanes;
+    let (px, py, pz, r2) = (f32x4::splat(p.x), f32x4::splat(p.y), f32x4::splat(p.z), f32x4::splat(r2));
+    let load = |v: &[Real], k: usize| f32x4::new(v[k..k + LANES].try_into().expect("four lanes"));
+    let mut end = 0;
+    for &(start, stop) in ranges {
+        for k in (start..stop).step_by(LANES) {
+            let (dx, dy, dz) = (load(xs, k) - px, load(ys, k) - py, load(zs, k) - pz);
+            let hit = (dx * dx + dy * dy + dz * dz).cmp_le(r2).move_mask() as usize;
+            // Lanes past the row's end belong to the next row (or the padding): masked off.
+            let hit = hit & (usize::MAX >> (usize::BITS as usize - (stop - k).min(LANES)));
+            let slots = &mut out[end..end + LANES];
+            let mut n = 0;
+            for lane in 0..LANES {
+                slots[n] = (k + lane) as u32;
+                n += (hit >> lane) & 1;
+            }
+            end += n;
+        }
+    }
+    end
 }
 
 /// O(N²) reference: for each query, the indices of `points` within `radius` (`|x − p|² ≤ radius²`), ascending.
