@@ -11,7 +11,7 @@
 use crate::{Aabb, Real, Vec3};
 use glam::Vec3A;
 use rayon::prelude::*;
-use wide::{CmpLe, f32x4};
+use wide::{CmpLe, f32x4, u32x4};
 
 /// Particles per rayon task when building neighbour lists.
 const CHUNK: usize = 256;
@@ -383,18 +383,36 @@ fn sweep_rows(lanes: &[Vec<Real>; 3], ranges: &[(usize, usize)], p: Vec3A, r2: R
             let (dx, dy, dz) = (load(xs, k) - px, load(ys, k) - py, load(zs, k) - pz);
             let hit = (dx * dx + dy * dy + dz * dz).cmp_le(r2).move_mask() as usize;
             // Lanes past the row's end belong to the next row (or the padding): masked off.
-            let hit = hit & (usize::MAX >> (usize::BITS as usize - (stop - k).min(LANES)));
-            let slots = &mut out[end..end + LANES];
-            let mut n = 0;
-            for lane in 0..LANES {
-                slots[n] = (k + lane) as u32;
-                n += (hit >> lane) & 1;
-            }
-            end += n;
+            let hit = hit & (0b1111 >> (LANES - (stop - k).min(LANES)));
+            // The hit lanes' slots, packed to the front by a table lookup, stored as one vector.
+            let packed = u32x4::splat(k as u32) + u32x4::new(PACK[hit]);
+            out[end..end + LANES].copy_from_slice(&packed.to_array());
+            end += PACK_COUNT[hit];
         }
     }
     end
 }
+
+/// For each 4-bit hit mask, the indices of its set bits, packed to the front (the rest: don't care).
+const PACK: [[u32; LANES]; 16] = {
+    let mut table = [[0; LANES]; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let (mut n, mut lane) = (0, 0);
+        while lane < LANES {
+            if mask >> lane & 1 == 1 {
+                table[mask][n] = lane as u32;
+                n += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
+    }
+    table
+};
+
+/// The number of set bits of each 4-bit mask.
+const PACK_COUNT: [usize; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 /// O(N²) reference: for each query, the indices of `points` within `radius` (`|x − p|² ≤ radius²`), ascending.
 pub fn brute_force_neighbors(points: &[Vec3], queries: &[Vec3], radius: Real, exclude_self: bool) -> Vec<Vec<u32>> {
@@ -477,6 +495,15 @@ mod tests {
                 v
             })
             .collect()
+    }
+
+    #[test]
+    fn pack_tables_list_the_set_lanes_in_order() {
+        for mask in 0..16usize {
+            let lanes: Vec<u32> = (0..LANES as u32).filter(|&l| mask >> l & 1 == 1).collect();
+            assert_eq!(PACK_COUNT[mask], lanes.len(), "mask {mask:04b}");
+            assert_eq!(&PACK[mask][..lanes.len()], &lanes[..], "mask {mask:04b}");
+        }
     }
 
     #[test]

@@ -112,15 +112,24 @@ pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3], kernel: 
     let far = 2.0 * kernel.support();
     let (mut rho, mut sq) = (f32x4::ZERO, f32x4::ZERO);
     let mut sum = [f32x4::ZERO; 3];
+    let xi_lanes = [f32x4::splat(xi.x), f32x4::splat(xi.y), f32x4::splat(xi.z)];
     for (block, chunk) in blocks.iter_mut().zip(js.chunks(LANES)) {
-        let mut j = [i as u32; LANES];
-        let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
-        for (k, &jk) in chunk.iter().enumerate() {
-            let r = xi - x[jk as usize];
-            j[k] = jk;
-            (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
-        }
-        let (w, g) = kernel.w_and_grad_x4(d.map(f32x4::new));
+        let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
+            // A full block: the neighbours' positions gathered into lanes.
+            block.j = j;
+            let xj = block.gather_vec3(x);
+            (j, [xi_lanes[0] - xj[0], xi_lanes[1] - xj[1], xi_lanes[2] - xj[2]])
+        } else {
+            let mut j = [i as u32; LANES];
+            let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
+            for (k, &jk) in chunk.iter().enumerate() {
+                let r = xi - x[jk as usize];
+                j[k] = jk;
+                (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
+            }
+            (j, d.map(f32x4::new))
+        };
+        let (w, g) = kernel.w_and_grad_x4(d);
         let grad = g.map(|c| c * m);
         rho += w;
         for (s, c) in sum.iter_mut().zip(grad) {
