@@ -57,23 +57,6 @@ fn split<P: Send, Q: Send, T: Send>(
     );
 }
 
-/// Runs `f(chunk_index, first_particle, a_chunk, b_chunk) -> partial` over aligned chunks of `a` and `b`, storing
-/// each chunk's partial in `partials` (resized, reused), and returns their ordered sum.
-pub fn chunked_sum2<A: Send, B: Send>(
-    a: &mut [A],
-    b: &mut [B],
-    partials: &mut Vec<f64>,
-    f: impl Fn(usize, &mut [A], &mut [B]) -> f64 + Sync,
-) -> f64 {
-    partials.resize(chunk_count(a.len()), 0.0);
-    a.par_chunks_mut(CHUNK)
-        .zip(b.par_chunks_mut(CHUNK))
-        .zip(partials.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, ((a, b), p))| *p = f(c * CHUNK, a, b));
-    ordered_sum(partials)
-}
-
 /// Σᵢ `f(i)` over `0..n`: per chunk in f64, sequentially inside the chunk, then the chunk sums in chunk order
 /// (`partials` is resized and reused, so nothing is allocated once it has grown).
 pub fn chunked_vec3_sum(n: usize, partials: &mut Vec<[f64; 3]>, f: impl Fn(usize) -> Vec3 + Sync) -> Vec3 {

@@ -7,7 +7,8 @@
 //! 1. densities ρᵢ = Σⱼ m Wᵢⱼ + Σᵦ ψᵦ Wᵢᵦ (Akinci 2012) and the DFSPH factors αᵢ (see
 //!    [`Dfsph::compute_densities_and_factors`]), with the per-pair gradients m ∇Wᵢⱼ cached for the step;
 //! 2. the divergence-free solver: make Dρ/Dt = 0 (the paper does this at the end of the previous step);
-//! 3. non-pressure accelerations, CFL time step, predicted velocities v* = v + Δt a;
+//! 3. non-pressure accelerations (evaluated in the divergence solve's last residual pass, which reads the same
+//!    velocities and pairs), CFL time step, predicted velocities v* = v + Δt a;
 //! 4. the constant-density solver: make the predicted density ρ* = ρ₀;
 //! 5. positions x += Δt v.
 //!
@@ -17,9 +18,9 @@
 //! is corrected (ρ* is clamped to ≥ ρ₀, Dρ/Dt to ≥ 0), as in the paper. All error sums are chunked
 //! reductions in fixed order ([`super::chunked`]): the solver is bit-for-bit deterministic.
 
-use super::chunked::{CHUNK, chunked_sum2, chunked_vec3_sum, for_each_with_pairs};
+use super::chunked::{CHUNK, chunk_count, chunked_vec3_sum, for_each_with_pairs, ordered_sum};
 use super::muller2003::lattice_sum;
-use super::nonpressure::NonPressure;
+use super::nonpressure::{Lanes, NonPressure, NonPressureTerms, sub, vec3_total};
 use super::pair_blocks::{self, PairBlocks};
 use super::{Environment, FluidNeighbors, Solver, StepReport};
 use crate::boundary::{BoundaryParticles, MovingBoundary, SolidPose};
@@ -29,6 +30,7 @@ use crate::particles::{FluidParticles, permute_into};
 use crate::rigid::coupling::{CouplingInput, FluidState, Impulses, advance_bodies, fluid_impulses, friction_impulses};
 use crate::{DfsphParams, Real, Vec3};
 use rayon::prelude::*;
+use wide::f32x4;
 
 /// Particles with fewer neighbours (fluid + boundary) are treated as free-surface particles by the divergence
 /// solve, whose density-rate estimate is unreliable there (as in SPlisHSPlasH, 20 in 3D).
@@ -92,8 +94,13 @@ pub struct Dfsph {
     last_dt: Real,
     /// Scratch for reordering κ and κᵛ without allocating.
     permute_scratch: Vec<Real>,
-    /// Per-chunk partial sums of the boundary impulse (reused).
+    /// Per-chunk partial sums of the boundary impulse and the wall friction (reused).
     impulse_partials: Vec<[f64; 3]>,
+    /// Σᵢ of the static walls' friction accelerations (m/s²) from the fused non-pressure pass.
+    wall_friction: Vec3,
+    /// Evaluate the non-pressure accelerations inside the divergence solve (always, except in the test that
+    /// compares both ways).
+    fuse_non_pressure: bool,
 }
 
 impl Dfsph {
@@ -120,6 +127,8 @@ impl Dfsph {
             last_dt: 0.0,
             permute_scratch: Vec::new(),
             impulse_partials: Vec::new(),
+            wall_friction: Vec3::ZERO,
+            fuse_non_pressure: true,
         }
     }
 
@@ -211,69 +220,6 @@ impl Dfsph {
         particles.densities.par_iter_mut().zip(self.sites.par_iter()).for_each(|(d, s)| *d = s.rho);
     }
 
-    /// Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + Σᵦ ψᵦ (vᵢ − vᵦ)·∇Wᵢᵦ (the SPH continuity equation; vᵦ = 0 for static
-    /// boundary particles, the solid's velocity for moving ones — Akinci et al. 2012, eq. 6 differentiated).
-    #[inline]
-    fn density_rate(&self, v: &[Vec3], i: usize) -> Real {
-        let vi = v[i];
-        let site = &self.sites[i];
-        vi.dot(site.boundary_grad) - site.boundary_flux + pair_blocks::divergence(self.pairs.of(i), v, vi)
-    }
-
-    /// One residual pass. Constant-density solver: residual ρ*ᵢ − ρ₀ with
-    /// ρ*ᵢ = ρᵢ + Δt Dρᵢ/Dt, stiffness κ̃ᵢ = residual · αᵢ / Δt². Divergence-free solver: residual
-    /// Dρᵢ/Dt (0 at the free surface), κ̃ᵢ = residual · αᵢ / Δt; only positive residuals count (compression).
-    /// Stores the increments κ̃ᵢ in `k_iter` and returns the sum of the residuals.
-    fn residual_pass(&mut self, particles: &FluidParticles, dt: Real, rho0: Real, divergence: bool) -> f64 {
-        let v = &particles.velocities;
-        let mut residual = std::mem::take(&mut self.residual);
-        let mut k_iter = std::mem::take(&mut self.k_iter);
-        let mut partials = std::mem::take(&mut self.partials);
-        let this = &*self;
-        let sum = chunked_sum2(&mut residual, &mut k_iter, &mut partials, |first, res, ks| {
-            let mut partial = 0.0f64;
-            for (k, (r, delta)) in res.iter_mut().zip(ks.iter_mut()).enumerate() {
-                let i = first + k;
-                let site = this.sites[i];
-                let rate = this.density_rate(v, i);
-                let (value, scale) = if divergence {
-                    let ok = site.neighbors as usize >= MIN_NEIGHBORS_FOR_DIVERGENCE;
-                    (if ok { rate } else { 0.0 }, 1.0 / dt)
-                } else {
-                    (site.rho + dt * rate - rho0, 1.0 / (dt * dt))
-                };
-                // Only compression is corrected (as in [BK17]): residuals clamp at 0, so increments are ≥ 0.
-                let value = value.max(0.0);
-                *delta = value * site.alpha * scale;
-                *r = value;
-                partial += value as f64;
-            }
-            partial
-        });
-        self.residual = residual;
-        self.k_iter = k_iter;
-        self.partials = partials;
-        sum
-    }
-
-    /// The velocity update of both solves (both [BK17] solvers):
-    /// vᵢ −= Δt (Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ + κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ), with the increments κ̃ from `k_iter`; adds κ̃ᵢ into the
-    /// accumulated `sum`.
-    fn velocity_pass(&self, particles: &mut FluidParticles, dt: Real, sum: &mut [Real]) {
-        let update = |i: usize, v: &mut Vec3| -> Real {
-            let ki = self.k_iter[i];
-            let acc = ki * self.sites[i].boundary_grad + pair_blocks::symmetric(self.pairs.of(i), &self.k_iter, ki);
-            *v -= dt * acc;
-            ki
-        };
-        let v = &mut particles.velocities;
-        v.par_chunks_mut(CHUNK).zip(sum.par_chunks_mut(CHUNK)).enumerate().for_each(|(c, (vs, ss))| {
-            for (k, (v, s)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
-                *s += update(c * CHUNK + k, v);
-            }
-        });
-    }
-
     /// Applies a warm start ([BK17] warm start): κ̃ᵢ = `factor` · `stored`ᵢ and the velocity update with it,
     /// whose acceleration the density pass summed (`warm_acc`); for the constant-density solve the predicted
     /// velocity v* = v + Δt a of step 3 first. `stored` is then cleared and collects only this step's iteration
@@ -309,7 +255,16 @@ impl Dfsph {
 
     /// Iterates one of the two solves to its tolerance; returns the iterations made and the final mean
     /// residual, relative (predicted compression, or Δt Dρ/Dt / ρ₀).
-    fn solve(&mut self, particles: &mut FluidParticles, dt: Real, rho0: Real, divergence: bool) -> (u32, Real) {
+    /// `fused`: the non-pressure terms to evaluate in every residual pass that may be the last (see
+    /// [`Dfsph::residual_pass`]), so that they see the final velocities.
+    fn solve(
+        &mut self,
+        particles: &mut FluidParticles,
+        dt: Real,
+        rho0: Real,
+        divergence: bool,
+        fused: Option<&NonPressureTerms>,
+    ) -> (u32, Real) {
         let n = particles.len().max(1) as f64;
         let p = self.params;
         let (eta, min_iter, max_iter, warm) = if divergence {
@@ -324,14 +279,15 @@ impl Dfsph {
             (p.max_density_error as f64 * rho0 as f64, p.min_iterations, p.max_iterations, PRESSURE_WARM_START)
         };
         self.apply_warm_start(particles, dt, divergence, warm);
-        let mut error = self.residual_pass(particles, dt, rho0, divergence) / n;
+        let may_end = |iterations: u32| fused.filter(|_| iterations >= min_iter.min(max_iter));
+        let mut error = self.residual_pass(particles, dt, rho0, divergence, may_end(0)) / n;
         let mut iterations = 0;
         while (error > eta || iterations < min_iter) && iterations < max_iter {
             let mut sum = std::mem::take(if divergence { &mut self.kappa_v } else { &mut self.kappa });
             self.velocity_pass(particles, dt, &mut sum);
             *(if divergence { &mut self.kappa_v } else { &mut self.kappa }) = sum;
-            error = self.residual_pass(particles, dt, rho0, divergence) / n;
             iterations += 1;
+            error = self.residual_pass(particles, dt, rho0, divergence, may_end(iterations)) / n;
         }
         let stored = if divergence { &self.kappa_v } else { &self.kappa };
         let applied = if divergence { &mut self.applied_v } else { &mut self.applied_p };
@@ -408,30 +364,39 @@ impl Solver for Dfsph {
         // Step 1 : densities and factors at the current positions.
         self.compute_densities_and_factors(particles, lists);
         particles.pressures.fill(0.0);
-        // Step 2 (divergence-free solver): divergence-free velocities.
-        let (divergence_iterations, final_divergence_error) =
-            if self.params.divergence_solve { self.solve(particles, self.last_dt, rho0, true) } else { (0, 0.0) };
-        // Step 3 : non-pressure accelerations, adaptive Δt, predicted velocities.
-        let wall_friction = NonPressure {
+        // Step 2 (divergence-free solver): divergence-free velocities; its last residual pass also evaluates
+        // step 3's non-pressure accelerations (same pairs, final velocities).
+        let non_pressure = NonPressure {
             gravity: env.gravity,
             viscosity: env.fluid.viscosity,
             boundary_viscosity: self.params.boundary_viscosity,
             xsph: self.params.xsph,
             dt: self.last_dt,
-        }
-        .compute(
-            particles,
-            &self.pairs,
-            &self.boundary,
-            &self.moving,
-            &self.kernel,
-            &mut self.impulse_partials,
-        );
+        };
+        let terms = non_pressure
+            .terms(&self.kernel, particles.mass)
+            .filter(|_| self.params.divergence_solve && self.fuse_non_pressure);
+        let (divergence_iterations, final_divergence_error) = if self.params.divergence_solve {
+            self.solve(particles, self.last_dt, rho0, true, terms.as_ref())
+        } else {
+            (0, 0.0)
+        };
+        // Step 3 : non-pressure accelerations (unless fused above), adaptive Δt, predicted velocities.
+        let wall_friction = match terms {
+            Some(_) => self.wall_friction,
+            None => non_pressure.compute(
+                particles,
+                &self.pairs,
+                (&self.boundary, &self.moving),
+                &self.kernel,
+                &mut self.impulse_partials,
+            ),
+        };
         let dt = self.time_step(particles, env);
         let wall_friction = particles.mass * dt * wall_friction;
         let friction = self.body_friction(particles, dt);
         // Step 4 (constant-density solver): constant density; its warm start first predicts v* = v + Δt a.
-        let (pressure_iterations, final_density_error) = self.solve(particles, dt, rho0, false);
+        let (pressure_iterations, final_density_error) = self.solve(particles, dt, rho0, false, None);
         // Moving solids: the fluid's reaction (Akinci et al. 2012); rigid bodies integrate it with gravity and
         // contacts.
         let impulses = Impulses {
@@ -549,3 +514,7 @@ fn advect_inside(particles: &mut FluidParticles, container: &crate::Aabb, dt: Re
         }
     });
 }
+
+mod passes;
+#[cfg(test)]
+mod tests;

@@ -34,33 +34,43 @@ pub struct NonPressure {
 }
 
 impl NonPressure {
+    /// The per-step coefficients, or `None` when only gravity acts (no viscosity, wall friction or XSPH).
+    pub fn terms(&self, kernel: &CubicSpline, mass: Real) -> Option<NonPressureTerms> {
+        if self.viscosity <= 0.0 && self.boundary_viscosity <= 0.0 && self.xsph <= 0.0 {
+            return None;
+        }
+        let h = kernel.support();
+        let xsph = if self.dt > 0.0 { self.xsph / self.dt } else { 0.0 };
+        Some(NonPressureTerms {
+            gravity: self.gravity,
+            visc: 10.0 * self.viscosity,
+            bvisc: 10.0 * self.boundary_viscosity,
+            xsph_mass: xsph * mass,
+            eps: FRICTION_EPS * h * h,
+            kernel: *kernel,
+        })
+    }
+
     /// Writes `particles.accelerations`. `pairs` holds the fluid pairs with the `m ∇Wᵢⱼ` the solver
     /// precomputed; boundary neighbours are looked up in the boundary's static grid, moving ones in theirs
     /// (friction with the relative velocity vᵢ − vᵦ, only against no-slip solids).
     ///
     /// Returns Σᵢ of the static-boundary friction accelerations (m/s², summed over particles; times m Δt it is
     /// the walls' friction impulse on the fluid), a chunked sum in fixed order into the reused `partials`.
-    #[allow(clippy::too_many_arguments)]
+    /// (The DFSPH solver computes the same values inside its divergence solve, [`NonPressureTerms`].)
     pub fn compute(
         &self,
         particles: &mut FluidParticles,
         pairs: &PairBlocks,
-        boundary: &BoundaryParticles,
-        moving: &MovingBoundary,
+        walls: (&BoundaryParticles, &MovingBoundary),
         kernel: &CubicSpline,
         partials: &mut Vec<[f64; 3]>,
     ) -> Vec3 {
-        let g = self.gravity;
-        if self.viscosity <= 0.0 && self.boundary_viscosity <= 0.0 && self.xsph <= 0.0 {
+        let Some(terms) = self.terms(kernel, particles.mass) else {
+            let g = self.gravity;
             particles.accelerations.par_iter_mut().for_each(|a| *a = g);
             return Vec3::ZERO;
-        }
-        let h = kernel.support();
-        let eps = FRICTION_EPS * h * h;
-        let visc = 10.0 * self.viscosity;
-        let bvisc = 10.0 * self.boundary_viscosity;
-        let xsph = if self.dt > 0.0 { self.xsph / self.dt } else { 0.0 };
-        let mass = particles.mass;
+        };
         let (x, v, rho) = (&particles.positions, &particles.velocities, &particles.densities);
         partials.resize(particles.len().div_ceil(CHUNK), [0.0; 3]);
         particles.accelerations.par_chunks_mut(CHUNK).zip(partials.par_iter_mut()).enumerate().for_each(
@@ -69,68 +79,118 @@ impl NonPressure {
                 for (k, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + k;
                     let (xi, vi) = (x[i], v[i]);
-                    let mut sum = g;
-                    sum += fluid_viscosity(pairs.of(i), [x, v], rho, [xi, vi], [visc, eps, xsph * mass], kernel);
-                    if bvisc > 0.0 {
-                        let inv_rho = 1.0 / rho[i];
-                        let friction = (bvisc * inv_rho) * boundary.friction_sum(xi, vi, kernel);
-                        sum += friction;
-                        for (w, f) in wall.iter_mut().zip(friction.to_array()) {
-                            *w += f as f64;
-                        }
-                        moving.grid.for_each_within(xi, h, |b, xb| {
-                            let b = b as usize;
-                            if moving.solids[moving.solid_of[b] as usize].no_slip {
-                                let (xib, vib) = (xi - xb, vi - moving.velocities[b]);
-                                let c = bvisc * moving.psi[b] * inv_rho * vib.dot(xib) / (xib.length_squared() + eps);
-                                sum += c * kernel.grad(xib);
-                            }
-                        });
+                    let lanes = (xi, vi).lanes();
+                    let mut fluid = [f32x4::ZERO; 3];
+                    for b in pairs.of(i) {
+                        let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
+                        terms.add_pair(&mut fluid, b, [sub(lanes.0, xj), sub(lanes.1, vj)], rho);
                     }
-                    *a = sum;
+                    *a = terms.finish(i, [xi, vi], fluid, rho, walls, wall);
                 }
             },
         );
-        let total = partials.iter().fold([0.0f64; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
-        Vec3::new(total[0] as Real, total[1] as Real, total[2] as Real)
+        vec3_total(partials)
     }
 }
 
-/// The fluid pairs' share of `NonPressure::compute` for particle i at `xv_i` = (xᵢ, vᵢ), over its blocks, with
-/// `c` = (10ν, ε h², XSPH factor · m / Δt): Σⱼ 10ν (vᵢⱼ·xᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) m∇Wᵢⱼ − Σⱼ c₂ Wᵢⱼ vᵢⱼ / ρⱼ.
+/// Σ of per-chunk sums in chunk order, as a vector.
+pub fn vec3_total(partials: &[[f64; 3]]) -> Vec3 {
+    let total = partials.iter().fold([0.0f64; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
+    Vec3::new(total[0] as Real, total[1] as Real, total[2] as Real)
+}
+
+/// `a − b` per lane.
 #[inline]
-fn fluid_viscosity(
-    blocks: &[PairBlock],
-    xv: [&[Vec3]; 2],
-    rho: &[Real],
-    xv_i: [Vec3; 2],
-    c: [Real; 3],
-    kernel: &CubicSpline,
-) -> Vec3 {
-    let [visc, eps, xsph] = c;
-    let lanes = |v: Vec3| [f32x4::splat(v.x), f32x4::splat(v.y), f32x4::splat(v.z)];
-    let (xi, vi) = (lanes(xv_i[0]), lanes(xv_i[1]));
-    let mut acc = [f32x4::ZERO; 3];
-    for b in blocks {
-        let (xj, vj) = (b.gather_vec3(xv[0]), b.gather_vec3(xv[1]));
-        let xij = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-        let vij = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+pub fn sub(a: [f32x4; 3], b: [f32x4; 3]) -> [f32x4; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// A particle's (position, velocity) broadcast into lanes.
+pub trait Lanes {
+    /// Both vectors, each as three splatted lanes.
+    fn lanes(self) -> ([f32x4; 3], [f32x4; 3]);
+}
+
+impl Lanes for (Vec3, Vec3) {
+    #[inline]
+    fn lanes(self) -> ([f32x4; 3], [f32x4; 3]) {
+        let l = |v: Vec3| [f32x4::splat(v.x), f32x4::splat(v.y), f32x4::splat(v.z)];
+        (l(self.0), l(self.1))
+    }
+}
+
+/// The coefficients of [`NonPressure`] for one step, and the per-particle pieces of its accelerations, so a
+/// solver can evaluate them inside another pass over the same pairs.
+#[derive(Debug, Clone, Copy)]
+pub struct NonPressureTerms {
+    gravity: Vec3,
+    /// 2(d + 2) ν (m²/s).
+    visc: Real,
+    /// 2(d + 2) ν_boundary (m²/s).
+    bvisc: Real,
+    /// XSPH factor c · m / Δt (kg/s).
+    xsph_mass: Real,
+    /// The regularisation ε h² (m²).
+    eps: Real,
+    kernel: CubicSpline,
+}
+
+impl NonPressureTerms {
+    /// Adds one block's fluid pairs to `acc`, given `xv_ij` = the lanes of (xᵢ − xⱼ, vᵢ − vⱼ):
+    /// Σⱼ 10ν (vᵢⱼ·xᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) m∇Wᵢⱼ − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
+    #[inline]
+    pub fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho: &[Real]) {
+        let [xij, vij] = xv_ij;
         let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
         let rho_j = b.gather(|j| rho[j]);
-        if visc > 0.0 {
+        if self.visc > 0.0 {
             // Koschier et al. 2019 Sec. 5.1 (2(d+2) = 10), with m folded into the gradient; one division.
             let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
-            let s = dot * visc / (rho_j * (r2 + eps));
+            let s = dot * self.visc / (rho_j * (r2 + self.eps));
             for (a, g) in acc.iter_mut().zip(b.grad) {
                 *a += s * g;
             }
         }
-        if xsph > 0.0 {
-            let s = kernel.w_x4(r2.sqrt()) * xsph / rho_j;
+        if self.xsph_mass > 0.0 {
+            let s = self.kernel.w_x4(r2.sqrt()) * self.xsph_mass / rho_j;
             for (a, v) in acc.iter_mut().zip(vij) {
                 *a -= s * v;
             }
         }
     }
-    lanes_sum(acc)
+
+    /// Particle i's acceleration (m/s²) from its summed fluid pairs `fluid` (lanes), gravity and the friction
+    /// of the walls and no-slip moving solids at `xv_i` = (xᵢ, vᵢ); adds the static walls' share into `wall`.
+    #[inline]
+    pub fn finish(
+        &self,
+        i: usize,
+        xv_i: [Vec3; 2],
+        fluid: [f32x4; 3],
+        rho: &[Real],
+        walls: (&BoundaryParticles, &MovingBoundary),
+        wall: &mut [f64; 3],
+    ) -> Vec3 {
+        let [xi, vi] = xv_i;
+        let (boundary, moving) = walls;
+        let (kernel, bvisc, eps) = (&self.kernel, self.bvisc, self.eps);
+        let mut sum = self.gravity + lanes_sum(fluid);
+        if bvisc > 0.0 {
+            let inv_rho = 1.0 / rho[i];
+            let friction = (bvisc * inv_rho) * boundary.friction_sum(xi, vi, kernel);
+            sum += friction;
+            for (w, f) in wall.iter_mut().zip(friction.to_array()) {
+                *w += f as f64;
+            }
+            moving.grid.for_each_within(xi, kernel.support(), |b, xb| {
+                let b = b as usize;
+                if moving.solids[moving.solid_of[b] as usize].no_slip {
+                    let (xib, vib) = (xi - xb, vi - moving.velocities[b]);
+                    let c = bvisc * moving.psi[b] * inv_rho * vib.dot(xib) / (xib.length_squared() + eps);
+                    sum += c * kernel.grad(xib);
+                }
+            });
+        }
+        sum
+    }
 }

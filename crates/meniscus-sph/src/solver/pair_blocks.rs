@@ -153,6 +153,25 @@ pub fn divergence(blocks: &[PairBlock], v: &[Vec3], vi: Vec3) -> Real {
     acc.reduce_add()
 }
 
+/// [`divergence`] with the lanes of vᵢ given, calling `also(block, vᵢ − vⱼ lanes)` for each block in the same
+/// sweep (for terms that need the same relative velocities).
+#[inline]
+pub fn divergence_with(
+    blocks: &[PairBlock],
+    v: &[Vec3],
+    vi: [f32x4; 3],
+    mut also: impl FnMut(&PairBlock, [f32x4; 3]),
+) -> Real {
+    let mut acc = f32x4::ZERO;
+    for b in blocks {
+        let vj = b.gather_vec3(v);
+        let vij = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+        acc += b.dot(vij);
+        also(b, vij);
+    }
+    acc.reduce_add()
+}
+
 /// Σⱼ (kᵢ + kⱼ) m∇Wᵢⱼ over `blocks`: the symmetric pressure sum, for any per-particle stiffness `k`.
 #[inline]
 pub fn symmetric(blocks: &[PairBlock], k: &[Real], ki: Real) -> Vec3 {
