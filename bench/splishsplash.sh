@@ -3,6 +3,7 @@
 #
 #   bench/splishsplash.sh [threads] [stop_at_coarse] [stop_at_fine]      (defaults: 2 threads, 3 s, 1 s)
 #   RADII=0.0125 bench/splishsplash.sh 2 3 0.5                            (only the fine radius)
+#   REPEAT=3 bench/splishsplash.sh 2 3 0.5                                (3 interleaved pairs per radius)
 #
 # Installs the `pysplishsplash` wheel from PyPI into bench/.work/venv (gitignored), runs its `splash` tool
 # headless at particle radius 0.025 m (6859 particles) and 0.0125 m (59319), then
@@ -14,7 +15,9 @@
 #
 # Compared times are the simulation loops (SPlisHSPlasH's "Time sum: SimStep", Meniscus's loop wall time),
 # without start-up; whole-process wall times are printed too. Other processes on the machine add noise: the
-# two runs of each radius go back to back.
+# two runs of each radius go back to back. With REPEAT=N the pair runs N times, interleaved, and the last line
+# per radius compares the fastest run of each code (noise only ever adds time, so the minimum is the best
+# estimate of each code's own speed).
 set -euo pipefail
 
 THREADS=${1:-2}
@@ -61,9 +64,25 @@ run_pair() {
     echo "SPlisHSPlasH: $s_n particles, $(echo "$s_total / $s_dt" | bc -l | xargs printf '%.0f') steps, avg pressure iterations $s_iter, divergence $s_iterv, sim $s_sim s, process wall $s_wall s"
     echo "$m_line" | sed 's/^/Meniscus: /'
     echo "speed-up (SPlisHSPlasH SimStep / Meniscus loop): $(echo "$s_sim / $m_sim" | bc -l | xargs printf '%.2f')x"
+    PAIR_TIMES="$s_sim $m_sim"
+}
+
+# Runs `run_pair` REPEAT times for one radius; with more than one run, prints the ratio of the minima.
+repeat_pair() {
+    local radius=$1 stop=$2 k best_s="" best_m="" s m
+    for k in $(seq "${REPEAT:-1}"); do
+        run_pair "$radius" "$stop"
+        read -r s m <<< "$PAIR_TIMES"
+        if [ -z "$best_s" ] || [ "$(echo "$s < $best_s" | bc)" = 1 ]; then best_s=$s; fi
+        if [ -z "$best_m" ] || [ "$(echo "$m < $best_m" | bc)" = 1 ]; then best_m=$m; fi
+    done
+    if [ "${REPEAT:-1}" -gt 1 ]; then
+        echo "== radius $radius m: fastest of $REPEAT runs: SPlisHSPlasH $best_s s, Meniscus $best_m s," \
+            "speed-up $(echo "$best_s / $best_m" | bc -l | xargs printf '%.2f')x"
+    fi
 }
 
 RADII=${RADII:-"0.025 0.0125"}
 for radius in $RADII; do
-    if [ "$radius" = 0.025 ]; then run_pair "$radius" "$STOP_COARSE"; else run_pair "$radius" "$STOP_FINE"; fi
+    if [ "$radius" = 0.025 ]; then repeat_pair "$radius" "$STOP_COARSE"; else repeat_pair "$radius" "$STOP_FINE"; fi
 done
