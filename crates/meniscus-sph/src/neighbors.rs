@@ -130,6 +130,11 @@ impl UniformGrid {
         });
     }
 
+    /// The binned positions in slot order, as 16-byte vectors.
+    pub fn sorted_positions(&self) -> &[Vec3A] {
+        &self.sorted_position
+    }
+
     /// Original particle index of each sorted slot: the permutation (`perm[slot] = old index`) that puts the
     /// particles in the grid's cell order.
     pub fn sorted_index(&self) -> &[u32] {

@@ -29,6 +29,7 @@ use crate::neighbors::NeighborLists;
 use crate::particles::{FluidParticles, permute_into};
 use crate::rigid::coupling::{CouplingInput, FluidState, Impulses, advance_bodies, fluid_impulses, friction_impulses};
 use crate::{DfsphParams, Real, Vec3};
+use glam::Vec3A;
 use rayon::prelude::*;
 use wide::f32x4;
 
@@ -79,6 +80,9 @@ pub struct Dfsph {
     sites: Vec<Site>,
     /// The fluid pairs with their m ∇Wᵢⱼ (kg/m⁴), in blocks of four.
     pairs: PairBlocks,
+    /// The velocities as 16-byte vectors (m/s), kept equal to the particles' from each solve's warm start on:
+    /// the pair passes gather vⱼ from here (four aligned loads and a transpose per block).
+    v_lanes: Vec<Vec3A>,
     /// The two warm starts' pressure accelerations (divergence, constant density), summed in the density pass
     /// (m/s², see [`Dfsph::apply_warm_start`]).
     warm_acc: Vec<[Vec3; 2]>,
@@ -118,6 +122,7 @@ impl Dfsph {
             applied_p: Vec::new(),
             sites: Vec::new(),
             pairs: PairBlocks::default(),
+            v_lanes: Vec::new(),
             warm_acc: Vec::new(),
             residual: Vec::new(),
             k_iter: Vec::new(),
@@ -151,6 +156,7 @@ impl Dfsph {
     fn resize(&mut self, n: usize, lists: &NeighborLists) {
         self.sites.resize(n, Site::default());
         self.pairs.lay_out(lists);
+        self.v_lanes.resize(n, Vec3A::ZERO);
         self.warm_acc.resize(n, [Vec3::ZERO; 2]);
         self.residual.resize(n, 0.0);
         self.k_iter.resize(n, 0.0);
@@ -163,7 +169,13 @@ impl Dfsph {
     /// Step 1: densities (Akinci 2012 fluid + boundary sum), the DFSPH factors αᵢ and the cached m∇Wᵢⱼ; then,
     /// while the row is in cache, the accelerations of both warm starts (they need nothing that a later pass
     /// computes, so neither solve makes a separate velocity pass for its warm start).
-    fn compute_densities_and_factors(&mut self, particles: &mut FluidParticles, lists: &NeighborLists) {
+    /// `x_lanes`: the positions as 16-byte vectors (the neighbour grid's sorted copy).
+    fn compute_densities_and_factors(
+        &mut self,
+        particles: &mut FluidParticles,
+        lists: &NeighborLists,
+        x_lanes: &[Vec3A],
+    ) {
         let (kappa_v, kappa) = (&self.kappa_v, &self.kappa);
         let x = &particles.positions;
         let m = particles.mass;
@@ -178,7 +190,7 @@ impl Dfsph {
                 let i = first + k;
                 let xi = x[i];
                 let mine = &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base];
-                let fluid = pair_blocks::fill(mine, i, lists.of(i), x, kernel, m);
+                let fluid = pair_blocks::fill(mine, i, lists.of(i), x_lanes, kernel, m);
                 let (mut rho, grad_sum, grad_sq) = (m * kernel.w_zero() + fluid.density, fluid.grad_sum, fluid.grad_sq);
                 // Fluid→boundary sums, found at every step (container walls from their tables or lattice, other
                 // static boundary particles in their grid): their whole contribution to the solves is ρ and
@@ -231,16 +243,18 @@ impl Dfsph {
     /// symmetric SPH pressure gradient aᵢ = −Σⱼ m (pᵢ/ρᵢ² + pⱼ/ρⱼ²) ∇Wᵢⱼ, κ̃ᵢ = pᵢ/ρᵢ²; in a resting fluid the
     /// divergence solve carries part of the hydrostatic load.
     fn apply_warm_start(&mut self, particles: &mut FluidParticles, dt: Real, divergence: bool, factor: Real) {
-        let Self { k_iter, kappa, kappa_v, applied_v, applied_p, sites, warm_acc, .. } = self;
+        let Self { k_iter, kappa, kappa_v, applied_v, applied_p, sites, warm_acc, v_lanes, .. } = self;
         let (stored, applied, slot) = if divergence { (kappa_v, applied_v, 0) } else { (kappa, applied_p, 1) };
         let accelerations = &particles.accelerations;
         k_iter
             .par_iter_mut()
             .zip(stored.par_iter_mut())
             .zip(applied.par_iter_mut())
-            .zip(particles.pressures.par_iter_mut().zip(particles.velocities.par_iter_mut()))
+            .zip(
+                particles.pressures.par_iter_mut().zip(particles.velocities.par_iter_mut().zip(v_lanes.par_iter_mut())),
+            )
             .enumerate()
-            .for_each(|(i, (((k, s), a), (p, v)))| {
+            .for_each(|(i, (((k, s), a), (p, (v, v4))))| {
                 *k = factor * *s;
                 *s = 0.0;
                 *a = *k;
@@ -250,6 +264,7 @@ impl Dfsph {
                     *v += dt * accelerations[i];
                 }
                 *v -= dt * warm_acc[i][slot];
+                *v4 = (*v).into();
             });
     }
 
@@ -263,7 +278,7 @@ impl Dfsph {
         dt: Real,
         rho0: Real,
         divergence: bool,
-        fused: Option<&NonPressureTerms>,
+        fused: Option<(&NonPressureTerms, &[Vec3A])>,
     ) -> (u32, Real) {
         let n = particles.len().max(1) as f64;
         let p = self.params;
@@ -362,7 +377,9 @@ impl Solver for Dfsph {
             self.moving.place(self.time as Real);
         }
         // Step 1 : densities and factors at the current positions.
-        self.compute_densities_and_factors(particles, lists);
+        let x_lanes = neighbors.grid.sorted_positions();
+        debug_assert!(x_lanes.last().is_none_or(|&p| Vec3::from(p) == particles.positions[x_lanes.len() - 1]));
+        self.compute_densities_and_factors(particles, lists, x_lanes);
         particles.pressures.fill(0.0);
         // Step 2 (divergence-free solver): divergence-free velocities; its last residual pass also evaluates
         // step 3's non-pressure accelerations (same pairs, final velocities).
@@ -377,7 +394,7 @@ impl Solver for Dfsph {
             .terms(&self.kernel, particles.mass)
             .filter(|_| self.params.divergence_solve && self.fuse_non_pressure);
         let (divergence_iterations, final_divergence_error) = if self.params.divergence_solve {
-            self.solve(particles, self.last_dt, rho0, true, terms.as_ref())
+            self.solve(particles, self.last_dt, rho0, true, terms.as_ref().map(|t| (t, x_lanes)))
         } else {
             (0, 0.0)
         };

@@ -9,6 +9,7 @@
 use crate::kernels::CubicSpline;
 use crate::neighbors::NeighborLists;
 use crate::{Real, Vec3};
+use glam::Vec3A;
 use wide::f32x4;
 
 /// Lanes per block.
@@ -37,6 +38,14 @@ impl PairBlock {
         let [a, b, c, d] = self.j;
         let (a, b, c, d) = (values[a as usize], values[b as usize], values[c as usize], values[d as usize]);
         [f32x4::new([a.x, b.x, c.x, d.x]), f32x4::new([a.y, b.y, c.y, d.y]), f32x4::new([a.z, b.z, c.z, d.z])]
+    }
+
+    /// The x, y and z lanes of `values[j]` for 16-byte vectors: four aligned loads and one 4 × 4 transpose.
+    #[inline]
+    pub fn gather_vec3a(&self, values: &[Vec3A]) -> [f32x4; 3] {
+        let [a, b, c, d] = self.j.map(|j| f32x4::new(values[j as usize].extend(0.0).to_array()));
+        let [x, y, z, _] = f32x4::transpose([a, b, c, d]);
+        [x, y, z]
     }
 
     /// Lanes of `a · m∇Wᵢⱼ` for a vector `a` given in lanes.
@@ -106,7 +115,7 @@ pub struct FluidSums {
 /// Writes particle `i`'s blocks (`blocks`, ⌈|js|/4⌉ of them) from its neighbours `js` at positions `x`, with
 /// particle mass `m` (kg), and returns their density and gradient sums.
 #[inline]
-pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3], kernel: &CubicSpline, m: Real) -> FluidSums {
+pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3A], kernel: &CubicSpline, m: Real) -> FluidSums {
     let xi = x[i];
     // An unused lane sits at twice the support: W = ∇W = 0 there.
     let far = 2.0 * kernel.support();
@@ -117,7 +126,7 @@ pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3], kernel: 
         let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
             // A full block: the neighbours' positions gathered into lanes.
             block.j = j;
-            let xj = block.gather_vec3(x);
+            let xj = block.gather_vec3a(x);
             (j, [xi_lanes[0] - xj[0], xi_lanes[1] - xj[1], xi_lanes[2] - xj[2]])
         } else {
             let mut j = [i as u32; LANES];
@@ -143,11 +152,11 @@ pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3], kernel: 
 
 /// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation.
 #[inline]
-pub fn divergence(blocks: &[PairBlock], v: &[Vec3], vi: Vec3) -> Real {
+pub fn divergence(blocks: &[PairBlock], v: &[Vec3A], vi: Vec3) -> Real {
     let vi = [f32x4::splat(vi.x), f32x4::splat(vi.y), f32x4::splat(vi.z)];
     let mut acc = f32x4::ZERO;
     for b in blocks {
-        let vj = b.gather_vec3(v);
+        let vj = b.gather_vec3a(v);
         acc += b.dot([vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
     }
     acc.reduce_add()
@@ -158,13 +167,13 @@ pub fn divergence(blocks: &[PairBlock], v: &[Vec3], vi: Vec3) -> Real {
 #[inline]
 pub fn divergence_with(
     blocks: &[PairBlock],
-    v: &[Vec3],
+    v: &[Vec3A],
     vi: [f32x4; 3],
     mut also: impl FnMut(&PairBlock, [f32x4; 3]),
 ) -> Real {
     let mut acc = f32x4::ZERO;
     for b in blocks {
-        let vj = b.gather_vec3(v);
+        let vj = b.gather_vec3a(v);
         let vij = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
         acc += b.dot(vij);
         also(b, vij);
@@ -234,9 +243,25 @@ mod tests {
         let offsets = offsets.to_vec();
         for i in 0..points.len() {
             let mine = &mut all[offsets[i] as usize..offsets[i + 1] as usize];
-            sums.push(fill(mine, i, lists.of(i), &points, &kernel, 0.125));
+            sums.push(fill(mine, i, lists.of(i), &lanes(&points), &kernel, 0.125));
         }
         (points, lists, blocks, sums, kernel)
+    }
+
+    fn lanes(v: &[Vec3]) -> Vec<Vec3A> {
+        v.iter().map(|&p| p.into()).collect()
+    }
+
+    #[test]
+    fn both_gathers_give_the_same_lanes() {
+        let (x, _, blocks, _, _) = setup(0.1);
+        let x4 = lanes(&x);
+        for i in 0..x.len() {
+            for b in blocks.of(i) {
+                let (a, c) = (b.gather_vec3(&x), b.gather_vec3a(&x4));
+                assert!(a.iter().zip(c).all(|(a, c)| a.to_array() == c.to_array()), "particle {i}");
+            }
+        }
     }
 
     fn close(a: Vec3, b: Vec3, scale: Real) -> bool {
@@ -303,7 +328,7 @@ mod tests {
                 sym2 += (k2[i] + k2[j]) * g;
                 scale += g.length();
             }
-            let d = divergence(blocks.of(i), &v, v[i]);
+            let d = divergence(blocks.of(i), &lanes(&v), v[i]);
             assert!((d - div).abs() <= 1e-5 * scale * 4.0, "particle {i}: {d} vs {div}");
             assert!(close(symmetric(blocks.of(i), &k, k[i]), sym, 4.0 * scale), "particle {i}");
             let [a, b] = symmetric2(blocks.of(i), [&k, &k2], i);

@@ -19,7 +19,7 @@ impl Dfsph {
         dt: Real,
         rho0: Real,
         divergence: bool,
-        fused: Option<&NonPressureTerms>,
+        fused: Option<(&NonPressureTerms, &[Vec3A])>,
     ) -> f64 {
         let FluidParticles { positions: x, velocities: v, densities: rho, accelerations, .. } = particles;
         let (x, v, rho) = (&*x, &*v, &*rho);
@@ -30,7 +30,7 @@ impl Dfsph {
         partials.resize(chunk_count(residual.len()), 0.0);
         wall.resize(chunk_count(residual.len()), [0.0; 3]);
         let this = &*self;
-        let walls = (&this.boundary, &this.moving);
+        let (walls, v4) = ((&this.boundary, &this.moving), &this.v_lanes);
         residual
             .par_chunks_mut(CHUNK)
             .zip(k_iter.par_chunks_mut(CHUNK))
@@ -45,12 +45,12 @@ impl Dfsph {
                     let blocks = this.pairs.of(i);
                     let vi = v[i];
                     let fluid_rate = match fused {
-                        None => pair_blocks::divergence(blocks, v, vi),
-                        Some(terms) => {
+                        None => pair_blocks::divergence(blocks, v4, vi),
+                        Some((terms, x4)) => {
                             let lanes = (x[i], vi).lanes();
                             let mut fluid = [f32x4::ZERO; 3];
-                            let rate = pair_blocks::divergence_with(blocks, v, lanes.1, |b, vij| {
-                                terms.add_pair(&mut fluid, b, [sub(lanes.0, b.gather_vec3(x)), vij], rho);
+                            let rate = pair_blocks::divergence_with(blocks, v4, lanes.1, |b, vij| {
+                                terms.add_pair(&mut fluid, b, [sub(lanes.0, b.gather_vec3a(x4)), vij], rho);
                             });
                             *a = terms.finish(i, [x[i], vi], fluid, rho, walls, wall);
                             rate
@@ -85,18 +85,24 @@ impl Dfsph {
     /// The velocity update of both solves (both [BK17] solvers):
     /// vᵢ −= Δt (Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ + κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ), with the increments κ̃ from `k_iter`; adds κ̃ᵢ into the
     /// accumulated `sum`.
-    pub(super) fn velocity_pass(&self, particles: &mut FluidParticles, dt: Real, sum: &mut [Real]) {
-        let update = |i: usize, v: &mut Vec3| -> Real {
-            let ki = self.k_iter[i];
-            let acc = ki * self.sites[i].boundary_grad + pair_blocks::symmetric(self.pairs.of(i), &self.k_iter, ki);
+    pub(super) fn velocity_pass(&mut self, particles: &mut FluidParticles, dt: Real, sum: &mut [Real]) {
+        let mut v_lanes = std::mem::take(&mut self.v_lanes);
+        let this = &*self;
+        let update = |i: usize, v: &mut Vec3, v4: &mut Vec3A| -> Real {
+            let ki = this.k_iter[i];
+            let acc = ki * this.sites[i].boundary_grad + pair_blocks::symmetric(this.pairs.of(i), &this.k_iter, ki);
             *v -= dt * acc;
+            *v4 = (*v).into();
             ki
         };
         let v = &mut particles.velocities;
-        v.par_chunks_mut(CHUNK).zip(sum.par_chunks_mut(CHUNK)).enumerate().for_each(|(c, (vs, ss))| {
-            for (k, (v, s)) in vs.iter_mut().zip(ss.iter_mut()).enumerate() {
-                *s += update(c * CHUNK + k, v);
-            }
-        });
+        v.par_chunks_mut(CHUNK).zip(sum.par_chunks_mut(CHUNK)).zip(v_lanes.par_chunks_mut(CHUNK)).enumerate().for_each(
+            |(c, ((vs, ss), v4s))| {
+                for (k, ((v, s), v4)) in vs.iter_mut().zip(ss.iter_mut()).zip(v4s.iter_mut()).enumerate() {
+                    *s += update(c * CHUNK + k, v, v4);
+                }
+            },
+        );
+        self.v_lanes = v_lanes;
     }
 }
