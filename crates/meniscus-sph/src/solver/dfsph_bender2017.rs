@@ -378,7 +378,15 @@ impl Solver for Dfsph {
         }
         // Step 1 : densities and factors at the current positions.
         let x_lanes = neighbors.grid.sorted_positions();
-        debug_assert!(x_lanes.last().is_none_or(|&p| Vec3::from(p) == particles.positions[x_lanes.len() - 1]));
+        // The passes gather xⱼ from the grid: it must hold these particles in this order (the permutation of
+        // `FluidNeighbors::rebuild_reordering_into` applied), which a mismatch at either end would betray.
+        let ends = |v: &[Vec3A]| [v.first().copied(), v.last().copied()].map(|p| p.map(Vec3::from));
+        let mine = [particles.positions.first().copied(), particles.positions.last().copied()];
+        assert!(
+            x_lanes.len() == particles.len() && ends(x_lanes) == mine,
+            "DFSPH step: the neighbour grid does not hold the particles in slot order (rebuild it and apply its \
+             permutation before stepping)"
+        );
         self.compute_densities_and_factors(particles, lists, x_lanes);
         particles.pressures.fill(0.0);
         // Step 2 (divergence-free solver): divergence-free velocities; its last residual pass also evaluates

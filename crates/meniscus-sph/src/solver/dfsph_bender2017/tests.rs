@@ -45,3 +45,29 @@ fn fused_non_pressure_pass_is_bit_identical_to_the_separate_one() {
     assert!(fused.1.iter().any(|v| v.length() > 0.05), "the column did not move");
     assert_eq!(fused, separate);
 }
+
+#[test]
+#[should_panic(expected = "does not hold the particles in slot order")]
+fn stepping_without_the_grid_permutation_is_refused() {
+    let r = 0.02;
+    let container = Aabb::new(Vec3::ZERO, Vec3::new(0.4, 0.4, 0.4));
+    let kernel = CubicSpline::new(4.0 * r);
+    let boundary = BoundaryParticles::build(Some(&container), &[], &SamplingParams::for_radius(r), &kernel, 1000.0);
+    let mut solver = Dfsph::new(DfsphParams::default(), r, boundary);
+    let positions: Vec<Vec3> =
+        (0..64).map(|i| Vec3::new((i % 4) as Real, (i / 4 % 4) as Real, (i / 16) as Real) * (2.0 * r) + 0.1).collect();
+    let mut particles = FluidParticles::at_rest(positions, 0.01, 1000.0);
+    let env = Environment {
+        gravity: Vec3::new(0.0, -9.81, 0.0),
+        container,
+        particle_radius: r,
+        fluid: crate::FluidProperties { rest_density: 1000.0, viscosity: 1.0e-3 },
+        time_step: crate::TimeStepParams::default(),
+    };
+    let mut neighbors = FluidNeighbors::new(container, solver.support_radius());
+    let mut perm = Vec::new();
+    neighbors.rebuild_reordering_into(&particles.positions, &mut perm);
+    // The permutation is not applied to the particles: their order no longer matches the grid's.
+    particles.positions.reverse();
+    solver.step(&mut particles, &neighbors, &env);
+}
