@@ -45,6 +45,19 @@ const DIVERGENCE_WARM_START: Real = 0.5;
 /// 0.3 iterations per step in a dam break but keeps a resting tank jittering at ~0.3 m/s; 0.5 settles it.
 const PRESSURE_WARM_START: Real = 0.5;
 
+/// What one of the two [BK17] solves iterates, for its passes.
+#[derive(Clone, Copy)]
+struct Solve<'a> {
+    /// Step length (s).
+    dt: Real,
+    /// Rest density ρ₀ (kg/m³).
+    rho0: Real,
+    /// The divergence-free solve (else the constant-density one).
+    divergence: bool,
+    /// Non-pressure terms to evaluate in the same sweep, with the positions as 16-byte vectors.
+    fused: Option<(&'a NonPressureTerms, &'a [Vec3A])>,
+}
+
 /// Per-particle quantities fixed during one step.
 #[derive(Debug, Clone, Copy, Default)]
 struct Site {
@@ -270,16 +283,10 @@ impl Dfsph {
 
     /// Iterates one of the two solves to its tolerance; returns the iterations made and the final mean
     /// residual, relative (predicted compression, or Δt Dρ/Dt / ρ₀).
-    /// `fused`: the non-pressure terms to evaluate in every residual pass that may be the last (see
+    /// The non-pressure terms of `solve.fused` are evaluated in every residual pass that may be the last (see
     /// [`Dfsph::residual_pass`]), so that they see the final velocities.
-    fn solve(
-        &mut self,
-        particles: &mut FluidParticles,
-        dt: Real,
-        rho0: Real,
-        divergence: bool,
-        fused: Option<(&NonPressureTerms, &[Vec3A])>,
-    ) -> (u32, Real) {
+    fn solve(&mut self, particles: &mut FluidParticles, solve: Solve) -> (u32, Real) {
+        let Solve { dt, rho0, divergence, fused } = solve;
         let n = particles.len().max(1) as f64;
         let p = self.params;
         let (eta, min_iter, max_iter, warm) = if divergence {
@@ -294,15 +301,16 @@ impl Dfsph {
             (p.max_density_error as f64 * rho0 as f64, p.min_iterations, p.max_iterations, PRESSURE_WARM_START)
         };
         self.apply_warm_start(particles, dt, divergence, warm);
-        let may_end = |iterations: u32| fused.filter(|_| iterations >= min_iter.min(max_iter));
-        let mut error = self.residual_pass(particles, dt, rho0, divergence, may_end(0)) / n;
+        // The pass after `iterations` velocity updates, with the fused terms if the solve may stop after it.
+        let pass = |iterations: u32| Solve { fused: fused.filter(|_| iterations >= min_iter.min(max_iter)), ..solve };
+        let mut error = self.residual_pass(particles, pass(0)) / n;
         let mut iterations = 0;
         while (error > eta || iterations < min_iter) && iterations < max_iter {
             let mut sum = std::mem::take(if divergence { &mut self.kappa_v } else { &mut self.kappa });
             self.velocity_pass(particles, dt, &mut sum);
             *(if divergence { &mut self.kappa_v } else { &mut self.kappa }) = sum;
             iterations += 1;
-            error = self.residual_pass(particles, dt, rho0, divergence, may_end(iterations)) / n;
+            error = self.residual_pass(particles, pass(iterations)) / n;
         }
         let stored = if divergence { &self.kappa_v } else { &self.kappa };
         let applied = if divergence { &mut self.applied_v } else { &mut self.applied_p };
@@ -402,7 +410,8 @@ impl Solver for Dfsph {
             .terms(&self.kernel, particles.mass)
             .filter(|_| self.params.divergence_solve && self.fuse_non_pressure);
         let (divergence_iterations, final_divergence_error) = if self.params.divergence_solve {
-            self.solve(particles, self.last_dt, rho0, true, terms.as_ref().map(|t| (t, x_lanes)))
+            let fused = terms.as_ref().map(|t| (t, x_lanes));
+            self.solve(particles, Solve { dt: self.last_dt, rho0, divergence: true, fused })
         } else {
             (0, 0.0)
         };
@@ -421,7 +430,8 @@ impl Solver for Dfsph {
         let wall_friction = particles.mass * dt * wall_friction;
         let friction = self.body_friction(particles, dt);
         // Step 4 (constant-density solver): constant density; its warm start first predicts v* = v + Δt a.
-        let (pressure_iterations, final_density_error) = self.solve(particles, dt, rho0, false, None);
+        let (pressure_iterations, final_density_error) =
+            self.solve(particles, Solve { dt, rho0, divergence: false, fused: None });
         // Moving solids: the fluid's reaction (Akinci et al. 2012); rigid bodies integrate it with gravity and
         // contacts.
         let impulses = Impulses {

@@ -89,16 +89,6 @@ impl PairBlocks {
     pub fn parts_mut(&mut self) -> (&[u32], &mut [PairBlock]) {
         (&self.offsets, &mut self.blocks)
     }
-
-    /// Number of blocks.
-    pub fn len(&self) -> usize {
-        self.blocks.len()
-    }
-
-    /// True when there are no pairs.
-    pub fn is_empty(&self) -> bool {
-        self.blocks.is_empty()
-    }
 }
 
 /// Sums of [`fill`] for one particle.

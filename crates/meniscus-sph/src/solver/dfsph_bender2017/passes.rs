@@ -9,18 +9,12 @@ impl Dfsph {
     /// Dρᵢ/Dt (0 at the free surface), κ̃ᵢ = residual · αᵢ / Δt; only positive residuals count (compression).
     /// Stores the increments κ̃ᵢ in `k_iter` and returns the sum of the residuals.
     ///
-    /// With `fused` (the divergence solve's passes that may be its last), the same sweep over the pairs also
+    /// With `pass.fused` (the divergence solve's passes that may be its last), the same sweep over the pairs also
     /// writes the non-pressure accelerations at the current velocities into `particles.accelerations` and their
     /// wall-friction sum into `wall_friction` (it reads the same vⱼ and m∇Wᵢⱼ; [`NonPressure::compute`]
     /// gives identical values).
-    pub(super) fn residual_pass(
-        &mut self,
-        particles: &mut FluidParticles,
-        dt: Real,
-        rho0: Real,
-        divergence: bool,
-        fused: Option<(&NonPressureTerms, &[Vec3A])>,
-    ) -> f64 {
+    pub(super) fn residual_pass(&mut self, particles: &mut FluidParticles, pass: Solve) -> f64 {
+        let Solve { dt, rho0, divergence, fused } = pass;
         let FluidParticles { positions: x, velocities: v, densities: rho, accelerations, .. } = particles;
         let (x, v, rho) = (&*x, &*v, &*rho);
         let mut residual = std::mem::take(&mut self.residual);
