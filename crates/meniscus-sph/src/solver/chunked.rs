@@ -70,6 +70,11 @@ pub fn chunked_vec3_sum(n: usize, partials: &mut Vec<[f64; 3]>, f: impl Fn(usize
         }
         *p = acc;
     });
+    vec3_total(partials)
+}
+
+/// Σ of per-chunk vector sums in chunk order (the fixed-order second stage of a chunked reduction).
+pub fn vec3_total(partials: &[[f64; 3]]) -> Vec3 {
     let t = partials.iter().fold([0.0f64; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
     Vec3::new(t[0] as Real, t[1] as Real, t[2] as Real)
 }

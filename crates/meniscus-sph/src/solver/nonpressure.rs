@@ -9,7 +9,8 @@
 //!   velocity the fraction c of the way towards its neighbourhood average.
 
 use super::chunked::CHUNK;
-use super::pair_blocks::{PairBlock, PairBlocks, lanes_sum};
+use super::chunked::vec3_total;
+use super::pair_blocks::{PairBlock, PairBlocks, lanes_sum, splat3, sub3};
 use crate::boundary::wall_tables::FRICTION_EPS;
 use crate::boundary::{BoundaryParticles, MovingBoundary};
 use crate::kernels::CubicSpline;
@@ -79,43 +80,17 @@ impl NonPressure {
                 for (k, a) in acc.iter_mut().enumerate() {
                     let i = c * CHUNK + k;
                     let (xi, vi) = (x[i], v[i]);
-                    let lanes = (xi, vi).lanes();
+                    let (xi4, vi4) = (splat3(xi), splat3(vi));
                     let mut fluid = [f32x4::ZERO; 3];
                     for b in pairs.of(i) {
                         let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
-                        terms.add_pair(&mut fluid, b, [sub(lanes.0, xj), sub(lanes.1, vj)], rho);
+                        terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], rho);
                     }
                     *a = terms.finish(i, [xi, vi], fluid, rho, walls, wall);
                 }
             },
         );
         vec3_total(partials)
-    }
-}
-
-/// Σ of per-chunk sums in chunk order, as a vector.
-pub fn vec3_total(partials: &[[f64; 3]]) -> Vec3 {
-    let total = partials.iter().fold([0.0f64; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
-    Vec3::new(total[0] as Real, total[1] as Real, total[2] as Real)
-}
-
-/// `a − b` per lane.
-#[inline]
-pub fn sub(a: [f32x4; 3], b: [f32x4; 3]) -> [f32x4; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-/// A particle's (position, velocity) broadcast into lanes.
-pub trait Lanes {
-    /// Both vectors, each as three splatted lanes.
-    fn lanes(self) -> ([f32x4; 3], [f32x4; 3]);
-}
-
-impl Lanes for (Vec3, Vec3) {
-    #[inline]
-    fn lanes(self) -> ([f32x4; 3], [f32x4; 3]) {
-        let l = |v: Vec3| [f32x4::splat(v.x), f32x4::splat(v.y), f32x4::splat(v.z)];
-        (l(self.0), l(self.1))
     }
 }
 

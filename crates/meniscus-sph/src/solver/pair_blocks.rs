@@ -111,13 +111,13 @@ pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3A], kernel:
     let far = 2.0 * kernel.support();
     let (mut rho, mut sq) = (f32x4::ZERO, f32x4::ZERO);
     let mut sum = [f32x4::ZERO; 3];
-    let xi_lanes = [f32x4::splat(xi.x), f32x4::splat(xi.y), f32x4::splat(xi.z)];
+    let xi_lanes = splat3(xi.into());
     for (block, chunk) in blocks.iter_mut().zip(js.chunks(LANES)) {
         let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
             // A full block: the neighbours' positions gathered into lanes.
             block.j = j;
             let xj = block.gather_vec3a(x);
-            (j, [xi_lanes[0] - xj[0], xi_lanes[1] - xj[1], xi_lanes[2] - xj[2]])
+            (j, sub3(xi_lanes, xj))
         } else {
             let mut j = [i as u32; LANES];
             let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
@@ -143,11 +143,11 @@ pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3A], kernel:
 /// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation.
 #[inline]
 pub fn divergence(blocks: &[PairBlock], v: &[Vec3A], vi: Vec3) -> Real {
-    let vi = [f32x4::splat(vi.x), f32x4::splat(vi.y), f32x4::splat(vi.z)];
+    let vi = splat3(vi);
     let mut acc = f32x4::ZERO;
     for b in blocks {
         let vj = b.gather_vec3a(v);
-        acc += b.dot([vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]]);
+        acc += b.dot(sub3(vi, vj));
     }
     acc.reduce_add()
 }
@@ -164,7 +164,7 @@ pub fn divergence_with(
     let mut acc = f32x4::ZERO;
     for b in blocks {
         let vj = b.gather_vec3a(v);
-        let vij = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+        let vij = sub3(vi, vj);
         acc += b.dot(vij);
         also(b, vij);
     }
@@ -199,6 +199,18 @@ pub fn symmetric2(blocks: &[PairBlock], k: [&[Real]; 2], i: usize) -> [Vec3; 2] 
         }
     }
     acc.map(lanes_sum)
+}
+
+/// `v` broadcast: each component in all four lanes.
+#[inline]
+pub fn splat3(v: Vec3) -> [f32x4; 3] {
+    [f32x4::splat(v.x), f32x4::splat(v.y), f32x4::splat(v.z)]
+}
+
+/// `a − b`, component by component, per lane.
+#[inline]
+pub fn sub3(a: [f32x4; 3], b: [f32x4; 3]) -> [f32x4; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// The vector whose components are the lane sums of `v`.

@@ -41,10 +41,10 @@ impl Dfsph {
                     let fluid_rate = match fused {
                         None => pair_blocks::divergence(blocks, v4, vi),
                         Some((terms, x4)) => {
-                            let lanes = (x[i], vi).lanes();
+                            let (xi4, vi4) = (splat3(x[i]), splat3(vi));
                             let mut fluid = [f32x4::ZERO; 3];
-                            let rate = pair_blocks::divergence_with(blocks, v4, lanes.1, |b, vij| {
-                                terms.add_pair(&mut fluid, b, [sub(lanes.0, b.gather_vec3a(x4)), vij], rho);
+                            let rate = pair_blocks::divergence_with(blocks, v4, vi4, |b, vij| {
+                                terms.add_pair(&mut fluid, b, [sub3(xi4, b.gather_vec3a(x4)), vij], rho);
                             });
                             *a = terms.finish(i, [x[i], vi], fluid, rho, walls, wall);
                             rate
