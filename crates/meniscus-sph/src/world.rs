@@ -109,8 +109,9 @@ impl World {
     /// position or velocity becomes non-finite or its speed exceeds the abort limit.
     pub fn step(&mut self) -> Result<StepStats, SimError> {
         // The whole step runs on a thread of the rayon pool: its ~30 parallel loops then start from a worker
-        // (no hand-off from the calling thread and back per loop, which costs a wake-up each).
-        rayon::scope(|_| self.step_inner())
+        // (no hand-off from the calling thread and back per loop, which costs a wake-up each), and the other
+        // workers poll for their work meanwhile.
+        crate::pool::with_polling_workers(|| self.step_inner())
     }
 
     fn step_inner(&mut self) -> Result<StepStats, SimError> {

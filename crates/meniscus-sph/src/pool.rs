@@ -1,0 +1,69 @@
+//! How a step uses the rayon pool. A DFSPH step is ~30 short parallel loops (tens of µs each at 7 k
+//! particles) with serial code between them. Rayon's idle workers look for work by yielding to the operating
+//! system and then go to sleep, so each loop's second half reached the other worker late: on 2 threads the
+//! loops ran 1.5–1.7× faster than on one. Here the other workers keep polling the pool for the step's whole
+//! duration (as OpenMP's active wait does): the same dam break ran 1.85 s → 1.67 s on 2 threads
+//! (`dam_break_bench 0.025 3 2`, fastest of 4 interleaved runs each).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// How long a polling worker goes on without finding work before it stops polling and idles as rayon's
+/// workers do. It bounds the CPU time burnt in a long serial stretch, and it guarantees that steps running at
+/// once in one pool (tests) never wait on each other for good: a worker may be polling for one step while a
+/// step it interrupted waits underneath.
+const IDLE_LIMIT: Duration = Duration::from_micros(500);
+
+/// Runs `step` on a worker of the current rayon pool while the pool's other workers poll for its parallel
+/// work, and returns its result. Results do not depend on it: which thread runs which part never changes a
+/// sum (`solver::chunked`).
+pub fn with_polling_workers<R: Send>(step: impl FnOnce() -> R + Send) -> R {
+    let done = AtomicBool::new(false);
+    rayon::scope(|scope| {
+        for _ in 1..rayon::current_num_threads() {
+            scope.spawn(|_| poll_until(&done));
+        }
+        let result = step();
+        done.store(true, Ordering::Release);
+        result
+    })
+}
+
+/// Runs the pool's pending jobs until `done` is set or no job has come for [`IDLE_LIMIT`].
+fn poll_until(done: &AtomicBool) {
+    let mut idle_since = Instant::now();
+    while !done.load(Ordering::Acquire) {
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => idle_since = Instant::now(),
+            _ if idle_since.elapsed() > IDLE_LIMIT => return,
+            _ => std::hint::spin_loop(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rayon::prelude::*;
+
+    #[test]
+    fn parallel_work_inside_gives_its_result() {
+        let sum: u64 = with_polling_workers(|| (0..100_000u64).into_par_iter().map(|i| i * i).sum());
+        assert_eq!(sum, (0..100_000u64).map(|i| i * i).sum());
+    }
+
+    #[test]
+    fn steps_in_many_threads_at_once_all_finish() {
+        // Concurrent callers share one pool; each call's workers may be polling for another's step.
+        let totals: Vec<u64> = (0..8u64)
+            .into_par_iter()
+            .map(|k| {
+                (0..20)
+                    .map(|_| with_polling_workers(|| (0..10_000u64).into_par_iter().map(|i| i ^ k).sum::<u64>()))
+                    .sum()
+            })
+            .collect();
+        let expected: Vec<u64> = (0..8u64).map(|k| 20 * (0..10_000u64).map(|i| i ^ k).sum::<u64>()).collect();
+        assert_eq!(totals, expected);
+    }
+}
