@@ -381,18 +381,26 @@ impl NeighborLists {
 fn sweep_rows(lanes: &[Vec<Real>; 3], ranges: &[(usize, usize)], p: Vec3A, r2: Real, out: &mut [u32]) -> usize {
     let [xs, ys, zs] = lanes;
     let (px, py, pz, r2) = (f32x4::splat(p.x), f32x4::splat(p.y), f32x4::splat(p.z), f32x4::splat(r2));
-    let load = |v: &[Real], k: usize| f32x4::new(v[k..k + LANES].try_into().expect("four lanes"));
     let mut end = 0;
     for &(start, stop) in ranges {
-        for k in (start..stop).step_by(LANES) {
-            let (dx, dy, dz) = (load(xs, k) - px, load(ys, k) - py, load(zs, k) - pz);
-            let hit = (dx * dx + dy * dy + dz * dz).cmp_le(r2).move_mask() as usize;
-            // Lanes past the row's end belong to the next row (or the padding): masked off.
-            let hit = hit & (0b1111 >> (LANES - (stop - k).min(LANES)));
+        // The row's lanes, rounded up to whole groups of four (the lanes end in LANES padding entries).
+        let groups = (stop - start).div_ceil(LANES);
+        let span = start..start + groups * LANES;
+        let rows = xs[span.clone()].chunks_exact(LANES).zip(ys[span.clone()].chunks_exact(LANES));
+        let mut slots = u32x4::splat(start as u32);
+        for (g, ((x, y), z)) in rows.zip(zs[span].chunks_exact(LANES)).enumerate() {
+            let lane = |v: &[Real]| f32x4::new([v[0], v[1], v[2], v[3]]);
+            let (dx, dy, dz) = (lane(x) - px, lane(y) - py, lane(z) - pz);
+            let mut hit = (dx * dx + dy * dy + dz * dz).cmp_le(r2).move_mask() as usize;
+            if g + 1 == groups {
+                // Lanes past the row's end belong to the next row (or the padding): masked off.
+                hit &= 0b1111 >> (groups * LANES - (stop - start));
+            }
             // The hit lanes' slots, packed to the front by a table lookup, stored as one vector.
-            let packed = u32x4::splat(k as u32) + u32x4::new(PACK[hit]);
+            let packed = slots + u32x4::new(PACK[hit]);
             out[end..end + LANES].copy_from_slice(&packed.to_array());
             end += PACK_COUNT[hit];
+            slots += u32x4::splat(LANES as u32);
         }
     }
     end

@@ -16,17 +16,24 @@ const IDLE_LIMIT: Duration = Duration::from_micros(500);
 
 /// Runs `step` on a worker of the current rayon pool while the pool's other workers poll for its parallel
 /// work, and returns its result. Results do not depend on it: which thread runs which part never changes a
-/// sum (`solver::chunked`).
+/// sum (`solver::chunked`). Nothing is allocated (the polling jobs are `rayon::join` halves, on the stack).
 pub fn with_polling_workers<R: Send>(step: impl FnOnce() -> R + Send) -> R {
     let done = AtomicBool::new(false);
-    rayon::scope(|scope| {
-        for _ in 1..rayon::current_num_threads() {
-            scope.spawn(|_| poll_until(&done));
-        }
+    let pollers = rayon::current_num_threads().saturating_sub(1);
+    // `scope` moves the step onto a worker first (with one thread too): the loops are then not handed from
+    // the calling thread to the pool and back one by one.
+    rayon::scope(|_| with_pollers(pollers, &done, step))
+}
+
+/// `step` with `pollers` polling jobs queued underneath it (each `join` queues its second half for another
+/// worker to take and runs the first itself); `done` is set when `step` returns.
+fn with_pollers<R: Send>(pollers: usize, done: &AtomicBool, step: impl FnOnce() -> R + Send) -> R {
+    if pollers == 0 {
         let result = step();
         done.store(true, Ordering::Release);
-        result
-    })
+        return result;
+    }
+    rayon::join(|| with_pollers(pollers - 1, done, step), || poll_until(done)).0
 }
 
 /// Runs the pool's pending jobs until `done` is set or no job has come for [`IDLE_LIMIT`].
