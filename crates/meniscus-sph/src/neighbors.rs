@@ -203,16 +203,25 @@ impl UniformGrid {
 pub struct NeighborLists {
     offsets: Vec<u32>,
     indices: Vec<u32>,
-    /// Per-chunk scratch buffers, kept between rebuilds to avoid allocation.
-    scratch: Vec<(Vec<u32>, Vec<u32>)>,
+    /// Per-chunk scratch lists, kept between rebuilds to avoid allocation.
+    scratch: Vec<ChunkLists>,
     /// Per-chunk buffers of the cell sweep ([`Self::rebuild_sorted`]): row ranges and candidate slots.
     sweep: Vec<SweepScratch>,
     /// Index of each chunk's first pair (reused).
     bases: Vec<u32>,
 }
 
-/// Row ranges `(start, end)` of the cells around the current one, and the candidate slots found in them.
-type SweepScratch = (Vec<(usize, usize)>, Vec<u32>);
+/// Row ranges `(start, end)` of the cells around the current one.
+type SweepScratch = Vec<(usize, usize)>;
+
+/// The lists of one chunk of query points: their neighbour counts and `indices[..used]`, concatenated (the
+/// buffer beyond `used` is scratch, kept to avoid allocation and refilling).
+#[derive(Debug, Clone, Default)]
+struct ChunkLists {
+    counts: Vec<u32>,
+    indices: Vec<u32>,
+    used: usize,
+}
 
 impl NeighborLists {
     /// Empty lists.
@@ -259,7 +268,8 @@ impl NeighborLists {
     pub fn rebuild(&mut self, grid: &UniformGrid, queries: &[Vec3], radius: Real, exclude_self: bool) {
         let chunks = queries.len().div_ceil(CHUNK);
         self.scratch.resize_with(chunks, Default::default);
-        self.scratch.par_iter_mut().enumerate().for_each(|(c, (counts, idx))| {
+        self.scratch.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            let ChunkLists { counts, indices: idx, used } = chunk;
             counts.clear();
             idx.clear();
             let begin = c * CHUNK;
@@ -273,6 +283,7 @@ impl NeighborLists {
                 });
                 counts.push((idx.len() - before) as u32);
             }
+            *used = idx.len();
         });
         self.gather_scratch(queries.len());
     }
@@ -283,17 +294,17 @@ impl NeighborLists {
     fn gather_scratch(&mut self, queries: usize) {
         let mut base = 0u32;
         self.bases.clear();
-        self.bases.extend(self.scratch.iter().map(|(_, idx)| {
+        self.bases.extend(self.scratch.iter().map(|chunk| {
             let first = base;
-            base += idx.len() as u32;
+            base += chunk.used as u32;
             first
         }));
         self.offsets.resize(queries + 1, 0);
         self.offsets[0] = 0;
         self.offsets[1..].par_chunks_mut(CHUNK).zip(self.scratch.par_iter()).zip(self.bases.par_iter()).for_each(
-            |((offsets, (counts, _)), &first)| {
+            |((offsets, chunk), &first)| {
                 let mut total = first;
-                for (o, &n) in offsets.iter_mut().zip(counts) {
+                for (o, &n) in offsets.iter_mut().zip(&chunk.counts) {
                     total += n;
                     *o = total;
                 }
@@ -306,18 +317,18 @@ impl NeighborLists {
 
 /// Concatenates the index buffers of `chunks` into `dst` (exactly their total length), in parallel by
 /// recursive halving, so no list of destination slices has to be allocated.
-fn copy_chunks(dst: &mut [u32], chunks: &[(Vec<u32>, Vec<u32>)]) {
+fn copy_chunks(dst: &mut [u32], chunks: &[ChunkLists]) {
     if chunks.len() <= 4 {
         let mut rest = dst;
-        for (_, idx) in chunks {
-            let (head, tail) = rest.split_at_mut(idx.len());
-            head.copy_from_slice(idx);
+        for chunk in chunks {
+            let (head, tail) = rest.split_at_mut(chunk.used);
+            head.copy_from_slice(&chunk.indices[..chunk.used]);
             rest = tail;
         }
         return;
     }
     let (left, right) = chunks.split_at(chunks.len() / 2);
-    let split = left.iter().map(|(_, idx)| idx.len()).sum();
+    let split = left.iter().map(|chunk| chunk.used).sum();
     let (dst_left, dst_right) = dst.split_at_mut(split);
     rayon::join(|| copy_chunks(dst_left, left), || copy_chunks(dst_right, right));
 }
@@ -334,40 +345,40 @@ impl NeighborLists {
         let chunks = n.div_ceil(CHUNK);
         self.scratch.resize_with(chunks, Default::default);
         self.sweep.resize_with(chunks, Default::default);
-        self.scratch.par_iter_mut().zip(self.sweep.par_iter_mut()).enumerate().for_each(
-            |(c, ((counts, idx), sweep))| {
-                counts.clear();
-                idx.clear();
-                let (ranges, buf) = sweep;
-                let mut current = u32::MAX;
-                let begin = c * CHUNK;
-                let end = (begin + CHUNK).min(n);
-                for (me, (&p, &cell)) in pos[begin..end].iter().zip(&grid.sorted_cell[begin..end]).enumerate() {
-                    let me = begin + me;
-                    if cell != current {
-                        current = cell;
-                        grid.rows_around(cell as usize, reach, ranges);
-                        let candidates: usize = ranges.iter().map(|&(start, stop)| stop - start).sum();
-                        if buf.len() < candidates + LANES {
-                            buf.resize(candidates + LANES, 0);
-                        }
-                    }
-                    let end = sweep_rows(&grid.sorted_lanes, ranges, p, r2, buf.as_mut_slice());
-                    // The point itself is a hit (unless its position is NaN) and is removed here instead of being
-                    // tested for each candidate.
-                    let found = &buf[..end];
-                    let before = idx.len();
-                    match found.binary_search(&(me as u32)) {
-                        Ok(at) => {
-                            idx.extend_from_slice(&found[..at]);
-                            idx.extend_from_slice(&found[at + 1..]);
-                        }
-                        Err(_) => idx.extend_from_slice(found),
-                    }
-                    counts.push((idx.len() - before) as u32);
+        self.scratch.par_iter_mut().zip(self.sweep.par_iter_mut()).enumerate().for_each(|(c, (chunk, ranges))| {
+            let ChunkLists { counts, indices: idx, used } = chunk;
+            counts.clear();
+            *used = 0;
+            let mut current = u32::MAX;
+            let mut candidates = 0;
+            let begin = c * CHUNK;
+            let end = (begin + CHUNK).min(n);
+            for (me, (&p, &cell)) in pos[begin..end].iter().zip(&grid.sorted_cell[begin..end]).enumerate() {
+                let me = begin + me;
+                if cell != current {
+                    current = cell;
+                    grid.rows_around(cell as usize, reach, ranges);
+                    candidates = ranges.iter().map(|&(start, stop)| stop - start).sum();
                 }
-            },
-        );
+                // The hits are written straight after the chunk's previous lists.
+                if idx.len() < *used + candidates + LANES {
+                    idx.resize((*used + candidates + LANES).max(2 * idx.len()), 0);
+                }
+                let end = sweep_rows(&grid.sorted_lanes, ranges, p, r2, &mut idx[*used..]);
+                // The point itself is a hit (unless its position is NaN) and is removed here instead of being
+                // tested for each candidate.
+                let found = &mut idx[*used..*used + end];
+                let kept = match found.binary_search(&(me as u32)) {
+                    Ok(at) => {
+                        found.copy_within(at + 1.., at);
+                        end - 1
+                    }
+                    Err(_) => end,
+                };
+                *used += kept;
+                counts.push(kept as u32);
+            }
+        });
         self.gather_scratch(n);
     }
 }
