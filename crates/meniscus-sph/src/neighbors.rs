@@ -211,8 +211,23 @@ pub struct NeighborLists {
     bases: Vec<u32>,
 }
 
-/// Row ranges `(start, end)` of the cells around the current one.
-type SweepScratch = Vec<(usize, usize)>;
+/// Row ranges `(start, end)` of the cells around the current one, and the same candidates as [`Group`]s.
+type SweepScratch = (Vec<(usize, usize)>, Vec<Group>);
+
+/// Four consecutive candidate slots from `first`, and the mask of those that belong to the row (the last
+/// group of a row may reach into the next one).
+type Group = (u32, u32);
+
+/// The candidate groups of `rows`, in slot order.
+fn groups_of(rows: &[(usize, usize)], groups: &mut Vec<Group>) {
+    groups.clear();
+    for &(start, stop) in rows {
+        for first in (start..stop).step_by(LANES) {
+            let valid = (stop - first).min(LANES);
+            groups.push((first as u32, 0b1111 >> (LANES - valid)));
+        }
+    }
+}
 
 /// The lists of one chunk of query points: their neighbour counts and `indices[..used]`, concatenated (the
 /// buffer beyond `used` is scratch, kept to avoid allocation and refilling).
@@ -345,7 +360,8 @@ impl NeighborLists {
         let chunks = n.div_ceil(CHUNK);
         self.scratch.resize_with(chunks, Default::default);
         self.sweep.resize_with(chunks, Default::default);
-        self.scratch.par_iter_mut().zip(self.sweep.par_iter_mut()).enumerate().for_each(|(c, (chunk, ranges))| {
+        self.scratch.par_iter_mut().zip(self.sweep.par_iter_mut()).enumerate().for_each(|(c, (chunk, sweep))| {
+            let (ranges, groups) = sweep;
             let ChunkLists { counts, indices: idx, used } = chunk;
             counts.clear();
             *used = 0;
@@ -359,12 +375,13 @@ impl NeighborLists {
                     current = cell;
                     grid.rows_around(cell as usize, reach, ranges);
                     candidates = ranges.iter().map(|&(start, stop)| stop - start).sum();
+                    groups_of(ranges, groups);
                 }
                 // The hits are written straight after the chunk's previous lists.
                 if idx.len() < *used + candidates + LANES {
                     idx.resize((*used + candidates + LANES).max(2 * idx.len()), 0);
                 }
-                let end = sweep_rows(&grid.sorted_lanes, ranges, p, r2, &mut idx[*used..]);
+                let end = sweep_groups(&grid.sorted_lanes, groups, p, r2, &mut idx[*used..]);
                 // The point itself is a hit (unless its position is NaN) and is removed here instead of being
                 // tested for each candidate.
                 let found = &mut idx[*used..*used + end];
@@ -383,36 +400,26 @@ impl NeighborLists {
     }
 }
 
-/// Writes into `out` the slots of `ranges` (rows of sorted slots) whose positions in `lanes` lie within
-/// √`r2` of `p`, in slot order, and returns their count; `out` must hold the candidates plus [`LANES`].
-/// Four candidates are tested per SIMD instruction; the hits are appended without branching (the test is
-/// unpredictable: about one candidate in six is a neighbour): every lane is written, the end advances only
-/// for hits.
+/// Writes into `out` the candidate slots of `groups` whose positions in `lanes` lie within √`r2` of `p`, in
+/// slot order, and returns their count; `out` must hold the candidates plus [`LANES`]. Four candidates are
+/// tested per SIMD instruction; the hits are appended without branching (the test is unpredictable: about
+/// one candidate in five is a neighbour): every lane is written, the end advances only for hits. One loop
+/// over all the groups of the 9 rows, not a loop per row: the rows' varying lengths made each row's loop
+/// exit a mispredicted branch.
 #[inline]
-fn sweep_rows(lanes: &[Vec<Real>; 3], ranges: &[(usize, usize)], p: Vec3A, r2: Real, out: &mut [u32]) -> usize {
+fn sweep_groups(lanes: &[Vec<Real>; 3], groups: &[Group], p: Vec3A, r2: Real, out: &mut [u32]) -> usize {
     let [xs, ys, zs] = lanes;
     let (px, py, pz, r2) = (f32x4::splat(p.x), f32x4::splat(p.y), f32x4::splat(p.z), f32x4::splat(r2));
+    let load = |v: &[Real], k: usize| f32x4::new(v[k..k + LANES].try_into().expect("four lanes"));
     let mut end = 0;
-    for &(start, stop) in ranges {
-        // The row's lanes, rounded up to whole groups of four (the lanes end in LANES padding entries).
-        let groups = (stop - start).div_ceil(LANES);
-        let span = start..start + groups * LANES;
-        let rows = xs[span.clone()].chunks_exact(LANES).zip(ys[span.clone()].chunks_exact(LANES));
-        let mut slots = u32x4::splat(start as u32);
-        for (g, ((x, y), z)) in rows.zip(zs[span].chunks_exact(LANES)).enumerate() {
-            let lane = |v: &[Real]| f32x4::new([v[0], v[1], v[2], v[3]]);
-            let (dx, dy, dz) = (lane(x) - px, lane(y) - py, lane(z) - pz);
-            let mut hit = (dx * dx + dy * dy + dz * dz).cmp_le(r2).move_mask() as usize;
-            if g + 1 == groups {
-                // Lanes past the row's end belong to the next row (or the padding): masked off.
-                hit &= 0b1111 >> (groups * LANES - (stop - start));
-            }
-            // The hit lanes' slots, packed to the front by a table lookup, stored as one vector.
-            let packed = slots + u32x4::new(PACK[hit]);
-            out[end..end + LANES].copy_from_slice(&packed.to_array());
-            end += PACK_COUNT[hit];
-            slots += u32x4::splat(LANES as u32);
-        }
+    for &(first, valid) in groups {
+        let k = first as usize;
+        let (dx, dy, dz) = (load(xs, k) - px, load(ys, k) - py, load(zs, k) - pz);
+        let hit = (dx * dx + dy * dy + dz * dz).cmp_le(r2).move_mask() as usize & valid as usize;
+        // The hit lanes' slots, packed to the front by a table lookup, stored as one vector.
+        let packed = u32x4::splat(first) + u32x4::new(PACK[hit]);
+        out[end..end + LANES].copy_from_slice(&packed.to_array());
+        end += PACK_COUNT[hit];
     }
     end
 }
