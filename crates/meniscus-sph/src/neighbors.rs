@@ -197,13 +197,14 @@ impl UniformGrid {
     }
 }
 
-/// Neighbour lists in compressed form: the neighbours of particle `i` are
-/// `indices[offsets[i]..offsets[i + 1]]`. A particle is never its own neighbour.
+/// Neighbour lists in compressed form: particle `i`'s neighbours are pairs `offsets[i]..offsets[i + 1]` (CSR
+/// offsets over all particles), stored per chunk of [`CHUNK`] particles as the parallel build wrote them (not
+/// copied into one array: at 59 k particles that copy moved 6.5 MB per step). A particle is never its own
+/// neighbour.
 #[derive(Debug, Clone, Default)]
 pub struct NeighborLists {
     offsets: Vec<u32>,
-    indices: Vec<u32>,
-    /// Per-chunk scratch lists, kept between rebuilds to avoid allocation.
+    /// Per-chunk lists, kept between rebuilds to avoid allocation.
     scratch: Vec<ChunkLists>,
     /// Per-chunk buffers of the cell sweep ([`Self::rebuild_sorted`]): row ranges and candidate slots.
     sweep: Vec<SweepScratch>,
@@ -257,7 +258,9 @@ impl NeighborLists {
     /// Neighbours of particle `i`.
     #[inline]
     pub fn of(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+        let c = i / CHUNK;
+        let base = self.bases[c];
+        &self.scratch[c].indices[(self.offsets[i] - base) as usize..(self.offsets[i + 1] - base) as usize]
     }
 
     /// The CSR offsets: particle `i`'s neighbours are at `offsets()[i]..offsets()[i + 1]` of the flat index
@@ -267,15 +270,9 @@ impl NeighborLists {
         &self.offsets
     }
 
-    /// All neighbour indices, concatenated in particle order.
-    #[inline]
-    pub fn indices(&self) -> &[u32] {
-        &self.indices
-    }
-
     /// Total number of (directed) neighbour pairs.
     pub fn total_pairs(&self) -> usize {
-        self.indices.len()
+        self.offsets.last().map_or(0, |&n| n as usize)
     }
 
     /// For every query point, finds the points of `grid` within `radius`, skipping `j == i` when `exclude_self`
@@ -303,9 +300,8 @@ impl NeighborLists {
         self.gather_scratch(queries.len());
     }
 
-    /// Concatenates the per-chunk scratch lists into the CSR arrays for `queries` points.
-    /// The chunks hold `CHUNK` points each (the last one the rest); their offsets are written in parallel from
-    /// each chunk's first pair.
+    /// The CSR offsets of the per-chunk lists for `queries` points. The chunks hold `CHUNK` points each (the
+    /// last one the rest); their offsets are written in parallel from each chunk's first pair.
     fn gather_scratch(&mut self, queries: usize) {
         let mut base = 0u32;
         self.bases.clear();
@@ -325,27 +321,7 @@ impl NeighborLists {
                 }
             },
         );
-        self.indices.resize(base as usize, 0);
-        copy_chunks(&mut self.indices, &self.scratch);
     }
-}
-
-/// Concatenates the index buffers of `chunks` into `dst` (exactly their total length), in parallel by
-/// recursive halving, so no list of destination slices has to be allocated.
-fn copy_chunks(dst: &mut [u32], chunks: &[ChunkLists]) {
-    if chunks.len() <= 4 {
-        let mut rest = dst;
-        for chunk in chunks {
-            let (head, tail) = rest.split_at_mut(chunk.used);
-            head.copy_from_slice(&chunk.indices[..chunk.used]);
-            rest = tail;
-        }
-        return;
-    }
-    let (left, right) = chunks.split_at(chunks.len() / 2);
-    let split = left.iter().map(|chunk| chunk.used).sum();
-    let (dst_left, dst_right) = dst.split_at_mut(split);
-    rayon::join(|| copy_chunks(dst_left, left), || copy_chunks(dst_right, right));
 }
 
 impl NeighborLists {

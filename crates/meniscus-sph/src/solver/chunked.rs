@@ -109,7 +109,8 @@ mod tests {
                 }
             }
         });
-        assert_eq!(pairs, lists.indices());
+        let all: Vec<u32> = (0..points.len()).flat_map(|i| lists.of(i).to_vec()).collect();
+        assert_eq!(pairs, all);
         assert!(per.iter().enumerate().all(|(i, &v)| v == i as u32));
         assert!(per2.iter().enumerate().all(|(i, &v)| v == 2 * i));
     }
