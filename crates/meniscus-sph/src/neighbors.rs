@@ -11,10 +11,18 @@
 use crate::{Aabb, Real, Vec3};
 use glam::Vec3A;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering};
 use wide::{CmpLe, f32x4, u32x4};
 
 /// Particles per rayon task when building neighbour lists.
 const CHUNK: usize = 256;
+
+/// At most this many parts in the grid's parallel counting sort, each of at least `MIN_PART` particles.
+const MAX_PARTS: usize = 8;
+const MIN_PART: usize = 2048;
+
+/// Cells per rayon task in the counting sort's scan.
+const CELL_BLOCK: usize = 4096;
 
 /// Candidates tested at once by the list sweep (SIMD lanes).
 const LANES: usize = 4;
@@ -40,8 +48,42 @@ pub struct UniformGrid {
     /// Linear cell index of each sorted slot (non-decreasing).
     sorted_cell: Vec<u32>,
     cell_of: Vec<u32>,
-    /// Counting-sort cursors, kept between rebuilds to avoid allocation.
-    cursor: Vec<u32>,
+    /// Counting-sort counts, then cursors, of each part of the particles for each cell (part-major; scratch).
+    part_cursors: Shared,
+    /// The original index of each sorted slot, as the parts' scatter writes it (scratch).
+    scattered: Shared,
+    /// Particles per block of [`CELL_BLOCK`] cells, then the block's first slot (scratch).
+    block_first: Vec<u32>,
+}
+
+/// Scratch counters that several threads fill at once, each entry written by one thread only (relaxed atomic
+/// loads and stores, plain moves on x86-64 and aarch64), for the grid's parallel counting sort.
+#[derive(Debug, Default)]
+struct Shared(Vec<AtomicU32>);
+
+impl Shared {
+    /// The first `n` entries (grown if needed; values left as they are).
+    fn first(&mut self, n: usize) -> &[AtomicU32] {
+        if self.0.len() < n {
+            self.0.resize_with(n, AtomicU32::default);
+        }
+        &self.0[..n]
+    }
+}
+
+impl Clone for Shared {
+    /// Scratch: a clone starts empty.
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+/// Adds `by` to a [`Shared`] entry that only this thread writes.
+#[inline]
+fn bump(counter: &AtomicU32, by: u32) -> u32 {
+    let value = counter.load(Ordering::Relaxed);
+    counter.store(value + by, Ordering::Relaxed);
+    value
 }
 
 impl UniformGrid {
@@ -63,7 +105,9 @@ impl UniformGrid {
             sorted_lanes: Default::default(),
             sorted_cell: Vec::new(),
             cell_of: Vec::new(),
-            cursor: Vec::new(),
+            part_cursors: Shared::default(),
+            scattered: Shared::default(),
+            block_first: Vec::new(),
         }
     }
 
@@ -90,7 +134,10 @@ impl UniformGrid {
         c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
     }
 
-    /// Bins `positions` by a counting sort over cells.
+    /// Bins `positions` by a stable counting sort over cells (particles of a cell in index order), in
+    /// parallel: the particles are split into one contiguous part per thread, each part counts its cells, a
+    /// scan over the cells turns the counts into every part's cursors (and the cell starts), and each part
+    /// scatters its particles' indices; the sorted copies are then gathered slot by slot.
     pub fn rebuild(&mut self, positions: &[Vec3]) {
         let n = positions.len();
         let mut cell_of = std::mem::take(&mut self.cell_of);
@@ -99,35 +146,46 @@ impl UniformGrid {
             .par_iter_mut()
             .zip(positions.par_iter())
             .for_each(|(c, &p)| *c = self.linear(self.cell_coords(p)) as u32);
-
-        self.cell_start.fill(0);
-        for &c in &cell_of {
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for i in 1..self.cell_start.len() {
-            self.cell_start[i] += self.cell_start[i - 1];
-        }
+        let parts = rayon::current_num_threads().clamp(1, MAX_PARTS).min(n.div_ceil(MIN_PART)).max(1);
+        let part_len = n.div_ceil(parts).max(1);
+        let cells = self.cell_start.len() - 1;
+        let counts = self.part_cursors.first(parts * cells);
+        let part = |p: usize| &cell_of[(p * part_len).min(n)..((p + 1) * part_len).min(n)];
+        counts.par_chunks(cells).enumerate().for_each(|(p, counts)| {
+            counts.iter().for_each(|c| c.store(0, Ordering::Relaxed));
+            for &c in part(p) {
+                bump(&counts[c as usize], 1);
+            }
+        });
+        scan_cells(counts, &mut self.cell_start, &mut self.block_first);
+        let slots = self.scattered.first(n);
+        counts.par_chunks(cells).enumerate().for_each(|(p, cursor)| {
+            for (k, &c) in part(p).iter().enumerate() {
+                let slot = bump(&cursor[c as usize], 1);
+                slots[slot as usize].store((p * part_len + k) as u32, Ordering::Relaxed);
+            }
+        });
         self.sorted_index.resize(n, 0);
         self.sorted_position.resize(n, Vec3A::ZERO);
         self.sorted_cell.resize(n, 0);
-        let mut cursor = std::mem::take(&mut self.cursor);
-        cursor.clear();
-        cursor.extend_from_slice(&self.cell_start[..self.cell_start.len() - 1]);
-        for (i, &c) in cell_of.iter().enumerate() {
-            let slot = cursor[c as usize] as usize;
-            cursor[c as usize] += 1;
-            self.sorted_index[slot] = i as u32;
-            self.sorted_position[slot] = positions[i].into();
-            self.sorted_cell[slot] = c;
+        let [xs, ys, zs] = &mut self.sorted_lanes;
+        for lane in [&mut *xs, &mut *ys, &mut *zs] {
+            lane.resize(n + LANES, Real::INFINITY);
+            lane[n..].fill(Real::INFINITY);
         }
+        let lanes = xs[..n].par_chunks_mut(CHUNK).zip(ys[..n].par_chunks_mut(CHUNK)).zip(zs[..n].par_chunks_mut(CHUNK));
+        let sorted = self.sorted_index.par_chunks_mut(CHUNK).zip(self.sorted_position.par_chunks_mut(CHUNK));
+        sorted.zip(self.sorted_cell.par_chunks_mut(CHUNK)).zip(lanes).zip(slots.par_chunks(CHUNK)).for_each(
+            |((((index, position), cell), ((x, y), z)), slots)| {
+                for (k, slot) in slots.iter().enumerate() {
+                    let i = slot.load(Ordering::Relaxed);
+                    let p = positions[i as usize];
+                    (index[k], position[k], cell[k]) = (i, p.into(), cell_of[i as usize]);
+                    (x[k], y[k], z[k]) = (p.x, p.y, p.z);
+                }
+            },
+        );
         self.cell_of = cell_of;
-        self.cursor = cursor;
-        let sorted = &self.sorted_position;
-        self.sorted_lanes.par_iter_mut().enumerate().for_each(|(axis, lane)| {
-            lane.clear();
-            lane.extend(sorted.iter().map(|p| p[axis]));
-            lane.extend([Real::INFINITY; LANES]);
-        });
     }
 
     /// The binned positions in slot order, as 16-byte vectors.
@@ -195,6 +253,47 @@ impl UniformGrid {
             }
         }
     }
+}
+
+/// Turns the parts' per-cell counts (`counts`, part-major, one row of cells per part) into cursors: part p's
+/// first slot in cell c is the number of particles in lower cells plus those of the parts before p in cell c.
+/// Writes `cell_start` (cells + 1 entries) too. Parallel over blocks of [`CELL_BLOCK`] cells: the blocks'
+/// totals first, then each block's running sum from its first slot (`block_first`, reused).
+fn scan_cells(counts: &[AtomicU32], cell_start: &mut [u32], block_first: &mut Vec<u32>) {
+    let cells = cell_start.len() - 1;
+    let parts = counts.len() / cells.max(1);
+    block_first.resize(cells.div_ceil(CELL_BLOCK), 0);
+    block_first.par_iter_mut().enumerate().for_each(|(b, total)| {
+        let range = b * CELL_BLOCK..((b + 1) * CELL_BLOCK).min(cells);
+        *total = (0..parts)
+            .map(|p| {
+                counts[p * cells + range.start..p * cells + range.end]
+                    .iter()
+                    .map(|c| c.load(Ordering::Relaxed))
+                    .sum::<u32>()
+            })
+            .sum();
+    });
+    let mut running = 0;
+    for first in block_first.iter_mut() {
+        (*first, running) = (running, running + *first);
+    }
+    cell_start[cells] = running;
+    cell_start[..cells].par_chunks_mut(CELL_BLOCK).zip(block_first.par_iter()).enumerate().for_each(
+        |(b, (starts, &first))| {
+            let mut running = first;
+            for (k, start) in starts.iter_mut().enumerate() {
+                let c = b * CELL_BLOCK + k;
+                *start = running;
+                for p in 0..parts {
+                    let count = &counts[p * cells + c];
+                    let k = count.load(Ordering::Relaxed);
+                    count.store(running, Ordering::Relaxed);
+                    running += k;
+                }
+            }
+        },
+    );
 }
 
 /// Neighbour lists in compressed form: particle `i`'s neighbours are pairs `offsets[i]..offsets[i + 1]` (CSR

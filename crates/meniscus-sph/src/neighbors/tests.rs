@@ -148,3 +148,27 @@ fn morton_code_interleaves_bits() {
     assert_eq!(morton_code([0, 0, 1]), 0b100);
     assert_eq!(morton_code([3, 0, 0]), 0b001_001);
 }
+
+#[test]
+fn parallel_counting_sort_is_the_stable_sort_by_cell() {
+    let domain = Aabb::new(Vec3::new(-0.3, 0.0, 0.1), Vec3::new(0.5, 0.4, 0.6));
+    let points = random_points(20_000, 5, domain);
+    let h = 0.04;
+    for threads in [1, 2, 3, 8] {
+        let mut grid = UniformGrid::new(domain, h);
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| grid.rebuild(&points));
+        let cell = |i: usize| grid.linear(grid.cell_coords(points[i])) as u32;
+        let mut expected: Vec<u32> = (0..points.len() as u32).collect();
+        expected.sort_by_key(|&i| cell(i as usize));
+        assert_eq!(grid.sorted_index(), &expected[..], "{threads} threads");
+        for (slot, &i) in expected.iter().enumerate() {
+            let c = cell(i as usize) as usize;
+            assert!((grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize).contains(&slot));
+            assert_eq!(grid.sorted_cell[slot], c as u32);
+            assert_eq!(Vec3::from(grid.sorted_position[slot]), points[i as usize]);
+            assert_eq!(grid.sorted_lanes[1][slot], points[i as usize].y);
+        }
+        assert_eq!(grid.cell_start[grid.cell_start.len() - 1] as usize, points.len());
+    }
+}
