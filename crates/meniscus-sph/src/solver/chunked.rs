@@ -8,7 +8,7 @@ use crate::{Real, Vec3};
 use rayon::prelude::*;
 
 /// Particles per parallel task.
-pub const CHUNK: usize = 256;
+pub const CHUNK: usize = 128;
 
 /// Number of chunks covering `n` particles.
 pub fn chunk_count(n: usize) -> usize {
