@@ -1,10 +1,12 @@
 //! Fixed-radius neighbour search on a uniform grid whose cell size equals the search radius.
 //!
-//! Particles are binned by a counting sort over linear cell indices (x fastest), so the particles of a row of
-//! three cells along x are contiguous: a query visits 9 contiguous ranges instead of 27 cells. The sorted copy of
-//! the positions lives in the grid, also as one array per axis, so the list sweep streams memory and tests four
-//! candidates per SIMD instruction. Neighbour lists are stored compressed
-//! (CSR: one offset array, one index array) and rebuilt in parallel with rayon, reusing their buffers.
+//! Particles are binned by a stable counting sort over linear cell indices (x fastest), run in parallel (each
+//! part of the particles counts its cells, a blocked parallel scan turns the counts into slots, each part
+//! scatters its particles), so the particles of a row of three cells along x are contiguous: a query visits 9
+//! contiguous ranges instead of 27 cells. The sorted copy of the positions lives in the grid, also as one array
+//! per axis, so the list sweep streams memory and tests four candidates per SIMD instruction. Neighbour lists
+//! are rebuilt in parallel with rayon, one buffer per chunk of particles that stays where the sweep wrote it
+//! (CSR offsets index into the chunks), reusing their buffers.
 //!
 //! [`brute_force_neighbors`] is the O(N²) oracle the grid is tested against.
 
