@@ -29,7 +29,7 @@ use crate::neighbors::NeighborLists;
 use crate::particles::{FluidParticles, permute_into};
 use crate::rigid::coupling::{CouplingInput, FluidState, Impulses, advance_bodies, fluid_impulses, friction_impulses};
 use crate::{DfsphParams, Real, Vec3};
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 use wide::f32x4;
 
@@ -93,9 +93,9 @@ pub struct Dfsph {
     sites: Vec<Site>,
     /// The fluid pairs with their m ∇Wᵢⱼ (kg/m⁴), in blocks of four.
     pairs: PairBlocks,
-    /// The velocities as 16-byte vectors (m/s), kept equal to the particles' from each solve's warm start on:
-    /// the pair passes gather vⱼ from here (four aligned loads and a transpose per block).
-    v_lanes: Vec<Vec3A>,
+    /// The velocities (m/s) with the density ρ (kg/m³) in w, kept equal to the particles' from each solve's
+    /// warm start on: the pair passes gather vⱼ and ρⱼ from here (four aligned loads and a transpose per block).
+    v_lanes: Vec<Vec4>,
     /// The two warm starts' pressure accelerations (divergence, constant density), summed in the density pass
     /// (m/s², see [`Dfsph::apply_warm_start`]).
     warm_acc: Vec<[Vec3; 2]>,
@@ -169,7 +169,7 @@ impl Dfsph {
     fn resize(&mut self, n: usize, lists: &NeighborLists) {
         self.sites.resize(n, Site::default());
         self.pairs.lay_out(lists);
-        self.v_lanes.resize(n, Vec3A::ZERO);
+        self.v_lanes.resize(n, Vec4::ZERO);
         self.warm_acc.resize(n, [Vec3::ZERO; 2]);
         self.residual.resize(n, 0.0);
         self.k_iter.resize(n, 0.0);
@@ -277,7 +277,7 @@ impl Dfsph {
                     *v += dt * accelerations[i];
                 }
                 *v -= dt * warm_acc[i][slot];
-                *v4 = (*v).into();
+                *v4 = v.extend(rho);
             });
     }
 

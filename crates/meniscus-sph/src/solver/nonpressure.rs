@@ -84,7 +84,7 @@ impl NonPressure {
                     let mut fluid = [f32x4::ZERO; 3];
                     for b in pairs.of(i) {
                         let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
-                        terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], rho);
+                        terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], b.gather(|j| rho[j]));
                     }
                     *a = terms.finish(i, [xi, vi], fluid, rho, walls, wall);
                 }
@@ -111,13 +111,13 @@ pub struct NonPressureTerms {
 }
 
 impl NonPressureTerms {
-    /// Adds one block's fluid pairs to `acc`, given `xv_ij` = the lanes of (xᵢ − xⱼ, vᵢ − vⱼ):
+    /// Adds one block's fluid pairs to `acc`, given `xv_ij` = the lanes of (xᵢ − xⱼ, vᵢ − vⱼ) and `rho_j` those of
+    /// ρⱼ (kg/m³):
     /// Σⱼ 10ν (vᵢⱼ·xᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) m∇Wᵢⱼ − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
     #[inline]
-    pub fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho: &[Real]) {
+    pub fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho_j: f32x4) {
         let [xij, vij] = xv_ij;
         let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
-        let rho_j = b.gather(|j| rho[j]);
         if self.visc > 0.0 {
             // Koschier et al. 2019 Sec. 5.1 (2(d+2) = 10), with m folded into the gradient; one division.
             let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];

@@ -9,7 +9,7 @@
 use crate::kernels::CubicSpline;
 use crate::neighbors::NeighborLists;
 use crate::{Real, Vec3};
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 use wide::f32x4;
 
 /// Lanes per block.
@@ -46,6 +46,12 @@ impl PairBlock {
         let [a, b, c, d] = self.j.map(|j| f32x4::new(values[j as usize].extend(0.0).to_array()));
         let [x, y, z, _] = f32x4::transpose([a, b, c, d]);
         [x, y, z]
+    }
+
+    /// The x, y, z and w lanes of `values[j]`: four aligned loads and one 4 × 4 transpose.
+    #[inline]
+    pub fn gather_vec4(&self, values: &[Vec4]) -> [f32x4; 4] {
+        f32x4::transpose(self.j.map(|j| f32x4::new(values[j as usize].to_array())))
     }
 
     /// Lanes of `a · m∇Wᵢⱼ` for a vector `a` given in lanes.
@@ -140,33 +146,28 @@ pub fn fill(blocks: &mut [PairBlock], i: usize, js: &[u32], x: &[Vec3A], kernel:
     FluidSums { density: m * rho.reduce_add(), grad_sum: lanes_sum(sum), grad_sq: sq.reduce_add() }
 }
 
-/// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation.
+/// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation. `v`: the
+/// velocities in x, y, z (their w is not read).
 #[inline]
-pub fn divergence(blocks: &[PairBlock], v: &[Vec3A], vi: Vec3) -> Real {
-    let vi = splat3(vi);
-    let mut acc = f32x4::ZERO;
-    for b in blocks {
-        let vj = b.gather_vec3a(v);
-        acc += b.dot(sub3(vi, vj));
-    }
-    acc.reduce_add()
+pub fn divergence(blocks: &[PairBlock], v: &[Vec4], vi: Vec3) -> Real {
+    divergence_with(blocks, v, splat3(vi), |_, _, _| {})
 }
 
-/// [`divergence`] with the lanes of vᵢ given, calling `also(block, vᵢ − vⱼ lanes)` for each block in the same
-/// sweep (for terms that need the same relative velocities).
+/// [`divergence`] with the lanes of vᵢ given, calling `also(block, vᵢ − vⱼ lanes, lanes of the w of vⱼ)` for each
+/// block in the same sweep (for terms that need the same relative velocities, or a field kept in w).
 #[inline]
 pub fn divergence_with(
     blocks: &[PairBlock],
-    v: &[Vec3A],
+    v: &[Vec4],
     vi: [f32x4; 3],
-    mut also: impl FnMut(&PairBlock, [f32x4; 3]),
+    mut also: impl FnMut(&PairBlock, [f32x4; 3], f32x4),
 ) -> Real {
     let mut acc = f32x4::ZERO;
     for b in blocks {
-        let vj = b.gather_vec3a(v);
-        let vij = sub3(vi, vj);
+        let [vx, vy, vz, w] = b.gather_vec4(v);
+        let vij = sub3(vi, [vx, vy, vz]);
         acc += b.dot(vij);
-        also(b, vij);
+        also(b, vij, w);
     }
     acc.reduce_add()
 }
@@ -319,6 +320,8 @@ mod tests {
         let v: Vec<Vec3> = x.iter().map(|p| Vec3::new(p.y.sin(), p.z * p.x, -p.x)).collect();
         let k: Vec<Real> = x.iter().map(|p| 1.0 + p.x - p.y * p.z).collect();
         let k2: Vec<Real> = k.iter().map(|k| 2.0 - k).collect();
+        // w carries the particle index, so each block's w lanes must be its neighbours' indices.
+        let v4: Vec<Vec4> = v.iter().enumerate().map(|(j, v)| v.extend(j as Real)).collect();
         for i in 0..x.len() {
             let (mut div, mut sym, mut sym2) = (0.0, Vec3::ZERO, Vec3::ZERO);
             let mut scale = 1.0 as Real;
@@ -330,7 +333,11 @@ mod tests {
                 sym2 += (k2[i] + k2[j]) * g;
                 scale += g.length();
             }
-            let d = divergence(blocks.of(i), &lanes(&v), v[i]);
+            let d = divergence(blocks.of(i), &v4, v[i]);
+            let d_with = divergence_with(blocks.of(i), &v4, splat3(v[i]), |b, _, w| {
+                assert_eq!(w.to_array(), b.j.map(|j| j as Real), "particle {i}");
+            });
+            assert_eq!(d.to_bits(), d_with.to_bits());
             assert!((d - div).abs() <= 1e-5 * scale * 4.0, "particle {i}: {d} vs {div}");
             assert!(close(symmetric(blocks.of(i), &k, k[i]), sym, 4.0 * scale), "particle {i}");
             let [a, b] = symmetric2(blocks.of(i), [&k, &k2], i);

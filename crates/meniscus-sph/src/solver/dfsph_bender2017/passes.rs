@@ -43,8 +43,8 @@ impl Dfsph {
                         Some((terms, x4)) => {
                             let (xi4, vi4) = (splat3(x[i]), splat3(vi));
                             let mut fluid = [f32x4::ZERO; 3];
-                            let rate = pair_blocks::divergence_with(blocks, v4, vi4, |b, vij| {
-                                terms.add_pair(&mut fluid, b, [sub3(xi4, b.gather_vec3a(x4)), vij], rho);
+                            let rate = pair_blocks::divergence_with(blocks, v4, vi4, |b, vij, rho_j| {
+                                terms.add_pair(&mut fluid, b, [sub3(xi4, b.gather_vec3a(x4)), vij], rho_j);
                             });
                             *a = terms.finish(i, [x[i], vi], fluid, rho, walls, wall);
                             rate
@@ -82,11 +82,11 @@ impl Dfsph {
     pub(super) fn velocity_pass(&mut self, particles: &mut FluidParticles, dt: Real, sum: &mut [Real]) {
         let mut v_lanes = std::mem::take(&mut self.v_lanes);
         let this = &*self;
-        let update = |i: usize, v: &mut Vec3, v4: &mut Vec3A| -> Real {
+        let update = |i: usize, v: &mut Vec3, v4: &mut Vec4| -> Real {
             let ki = this.k_iter[i];
             let acc = ki * this.sites[i].boundary_grad + pair_blocks::symmetric(this.pairs.of(i), &this.k_iter, ki);
             *v -= dt * acc;
-            *v4 = (*v).into();
+            *v4 = v.extend(this.sites[i].rho);
             ki
         };
         let v = &mut particles.velocities;
