@@ -479,8 +479,9 @@ impl NeighborLists {
 
 /// Writes into `out` the candidate slots of `groups` whose positions in `lanes` lie within √`r2` of `p`, in
 /// slot order, and returns their count; `out` must hold the candidates plus [`LANES`]. Four candidates are
-/// tested per SIMD instruction; the hits are appended without branching (the test is unpredictable: about
-/// one candidate in five is a neighbour): every lane is written, the end advances only for hits. One loop
+/// tested per SIMD instruction; the hits are appended without branching (the test is unpredictable: the
+/// support sphere, 4.2 h³, fills about one sixth of the 27 h³ of candidate rows): every lane is written, the
+/// end advances only for hits. One loop
 /// over all the groups of the 9 rows, not a loop per row: the rows' varying lengths made each row's loop
 /// exit a mispredicted branch.
 #[inline]
