@@ -481,9 +481,8 @@ impl NeighborLists {
 /// slot order, and returns their count; `out` must hold the candidates plus [`LANES`]. Four candidates are
 /// tested per SIMD instruction; the hits are appended without branching (the test is unpredictable: the
 /// support sphere, 4.2 h³, fills about one sixth of the 27 h³ of candidate rows): every lane is written, the
-/// end advances only for hits. One loop
-/// over all the groups of the 9 rows, not a loop per row: the rows' varying lengths made each row's loop
-/// exit a mispredicted branch.
+/// end advances only for hits. One loop over all the groups of the 9 rows, not a loop per row: the rows'
+/// varying lengths made each row's loop exit a mispredicted branch.
 #[inline]
 fn sweep_groups(lanes: &[Vec<Real>; 3], groups: &[Group], p: Vec3A, r2: Real, out: &mut [u32]) -> usize {
     let [xs, ys, zs] = lanes;
