@@ -2,8 +2,10 @@
 //! a column of width a and height 2a collapses along a dry floor; the surge front Z = z/a against
 //! T = t·√(2g/a) must stay within 10 % of the experiment for T < 1 and (target 5 %, asserted 9 %) for
 //! 1 ≤ T ≤ 3. The digitised Fig. 3 of the same experiment and Koshizuka & Oka 1996 are plotted and reported,
-//! not asserted. Writes `target/validation/dam_break_martin_moyce.png` and a particle snapshot at T = 1.2
-//! (`dam_break_martin_moyce_T1.2.png`, the largest deviation).
+//! not asserted. The same dam break with frictionless walls runs beside it: its deviations are reported and
+//! plotted (they show what the calibrated friction below changes), and its front must lead the rough one at every
+//! reference time (friction only removes momentum). Writes `target/validation/dam_break_martin_moyce.png` and a
+//! particle snapshot at T = 1.2 (`dam_break_martin_moyce_T1.2.png`, the largest deviation).
 //!
 //! Setup: 24 particles across a = 0.12 m (r = 2.5 mm), a quasi-2D slab 8 particles deep between front and back
 //! walls, water (ν = 1e-6 m²/s), DFSPH defaults, steps of at most 1 ms, wall friction `boundary_viscosity` =
@@ -70,7 +72,7 @@ mod common;
 use common::{Series, dfsph_config, plot, read_csv_pairs};
 use meniscus_sph::rigid::Motion;
 use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, Transform, Vec3, World};
-use plotters::style::{BLACK, BLUE, GREEN, RED};
+use plotters::style::{BLACK, BLUE, GREEN, MAGENTA, RED};
 
 /// Particles across the column width.
 const ACROSS: usize = 24;
@@ -130,13 +132,24 @@ fn max_deviation(series: &[(f64, f64)], reference: &[(f64, f64)], range: std::op
     })
 }
 
-#[test]
-fn surge_front_follows_martin_moyce_1952() {
-    let reference = read_csv_pairs("martin_moyce_1952_surge_front.csv");
-    assert!(reference.len() >= 10, "reference data too short");
-    let overridden = ["ACROSS", "DEEP", "BVISC", "VISC", "XSPH", "A", "MAX_DT", "GATE"]
-        .iter()
-        .any(|k| std::env::var_os(format!("MENISCUS_MM_{k}")).is_some());
+/// One simulated dam break: the surge front Z(T) and what the assertions need.
+struct Run {
+    series: Vec<(f64, f64)>,
+    /// The particle positions (x/a, y/a) at T = [`SNAPSHOT`].
+    snapshot: Vec<(f64, f64)>,
+    particles: usize,
+    a: Real,
+    across: usize,
+    deep: usize,
+    /// Most particles outside the container in any step.
+    outside: usize,
+    /// Largest compression (ρ − ρ₀)/ρ₀ of any step.
+    compression: Real,
+}
+
+/// Runs the dam break of the module comment (with the `MENISCUS_MM_*` overrides) with wall friction
+/// `boundary_viscosity` (m²/s) up to T = `t_end`.
+fn simulate(boundary_viscosity: Real, t_end_scaled: f64) -> Run {
     let across = over("ACROSS").unwrap_or(ACROSS);
     let deep = over("DEEP").unwrap_or(DEEP);
     let r = over("A").unwrap_or(WIDTH) / across as Real / 2.0;
@@ -147,7 +160,7 @@ fn surge_front_follows_martin_moyce_1952() {
     let column = Aabb::new(Vec3::ZERO, Vec3::new(width, 2.0 * width, depth));
     let mut config = dfsph_config(r, container, vec![column]);
     if let meniscus_sph::SolverConfig::Dfsph(p) = &mut config.solver {
-        p.boundary_viscosity = over("BVISC").unwrap_or(BOUNDARY_VISCOSITY);
+        p.boundary_viscosity = boundary_viscosity;
         p.xsph = over("XSPH").unwrap_or(p.xsph);
     }
     config.fluid.viscosity = over("VISC").unwrap_or(config.fluid.viscosity);
@@ -160,7 +173,7 @@ fn surge_front_follows_martin_moyce_1952() {
     // a and the initial front from the water's extent (particle centres + half a spacing).
     let a = world.particles().positions.iter().map(|p| p.x).fold(0.0, Real::max) + r;
     let time_scale = (2.0 * g / a as f64).sqrt();
-    let t_end = (reference.last().unwrap().0 + 0.1) / time_scale;
+    let t_end = t_end_scaled / time_scale;
     let mut series = vec![(0.0, (surge_front(&world.particles().positions, r, a, deep) / a) as f64)];
     let (mut outside, mut snapshot, mut compression) = (0, Vec::new(), 0.0 as Real);
     while (world.time() as f64) < t_end {
@@ -174,6 +187,22 @@ fn surge_front_follows_martin_moyce_1952() {
         }
         series.push((t, z as f64));
     }
+    Run { series, snapshot, particles: world.particle_count(), a, across, deep, outside, compression }
+}
+
+#[test]
+fn surge_front_follows_martin_moyce_1952() {
+    let reference = read_csv_pairs("martin_moyce_1952_surge_front.csv");
+    assert!(reference.len() >= 10, "reference data too short");
+    let overridden = ["ACROSS", "DEEP", "BVISC", "VISC", "XSPH", "A", "MAX_DT", "GATE"]
+        .iter()
+        .any(|k| std::env::var_os(format!("MENISCUS_MM_{k}")).is_some());
+    let t_end = reference.last().unwrap().0 + 0.1;
+    let friction = over("BVISC").unwrap_or(BOUNDARY_VISCOSITY);
+    let run = simulate(friction, t_end);
+    // The same setup without wall friction: what the calibration changes, plotted and reported.
+    let frictionless = simulate(0.0, t_end);
+    let Run { series, snapshot, particles, a, across, deep, outside, compression } = run;
     for &(t, z_ref) in &reference {
         let z = interpolate(&series, t);
         println!("T = {t:.2}: Z = {z:.3}, Martin & Moyce {z_ref:.2}, deviation {:+.1} %", (z - z_ref) / z_ref * 100.0);
@@ -187,13 +216,22 @@ fn surge_front_follows_martin_moyce_1952() {
     let koshizuka = within(read_csv_pairs("koshizuka_oka_1996_surge_front.csv"));
     let (fig3_dev, fig3_signed) = max_deviation(&series, &fig3, 0.0..3.0 + 1e-9);
     let (ko_dev, ko_signed) = max_deviation(&series, &koshizuka, 0.0..3.0 + 1e-9);
+    let (free_early, free_early_signed) = max_deviation(&frictionless.series, &reference, 0.0..1.0);
+    let (free_late, free_late_signed) = max_deviation(&frictionless.series, &reference, 1.0..3.0 + 1e-9);
+    let friction_label = format!("Meniscus DFSPH, wall friction {friction:.0e} m2/s (calibrated)");
     let png = plot(
         "dam_break_martin_moyce.png",
         "Dam break surge front vs Martin & Moyce 1952",
         "T = t sqrt(2g/a)",
         "Z = z/a",
         &[
-            Series { label: "Meniscus DFSPH", points: &series, color: BLUE, markers: false },
+            Series { label: &friction_label, points: &series, color: BLUE, markers: false },
+            Series {
+                label: "Meniscus DFSPH, frictionless walls",
+                points: &frictionless.series,
+                color: MAGENTA,
+                markers: false,
+            },
             Series { label: "Martin & Moyce 1952, Tables 2/6", points: &reference, color: RED, markers: true },
             Series { label: "Martin & Moyce 1952, Fig. 3", points: &fig3, color: BLACK, markers: true },
             Series { label: "Koshizuka & Oka 1996", points: &koshizuka, color: GREEN, markers: true },
@@ -209,8 +247,9 @@ fn surge_front_follows_martin_moyce_1952() {
     println!(
         "dam break: {} particles, {across} across a = {a:.4} m, {deep} deep, max deviation from Martin & Moyce \
          {:.2} % (T < 1, worst {:+.1} %), {:.2} % (1 ≤ T ≤ 3, worst {:+.1} %); their Fig. 3 {:.2} % ({:+.1} %), \
-         Koshizuka & Oka {:.2} % ({:+.1} %) for T ≤ 3; largest compression {:.2} %; plot {}",
-        world.particle_count(),
+         Koshizuka & Oka {:.2} % ({:+.1} %) for T ≤ 3; largest compression {:.2} %; frictionless walls: \
+         {:.2} % ({:+.1} %) and {:.2} % ({:+.1} %); plot {}",
+        particles,
         early * 100.0,
         early_signed * 100.0,
         late * 100.0,
@@ -220,9 +259,23 @@ fn surge_front_follows_martin_moyce_1952() {
         ko_dev * 100.0,
         ko_signed * 100.0,
         compression * 100.0,
+        free_early * 100.0,
+        free_early_signed * 100.0,
+        free_late * 100.0,
+        free_late_signed * 100.0,
         png.display()
     );
-    assert_eq!(outside, 0, "particles left the tank");
+    assert_eq!(outside.max(frictionless.outside), 0, "particles left the tank");
+    // Wall friction only ever takes momentum out of the flow: the frictionless front must be at least as far at
+    // every reference time (up to one spacing of noise in the front's position).
+    for &(t, _) in &reference {
+        let (with, without) = (interpolate(&series, t), interpolate(&frictionless.series, t));
+        let spacing = 1.0 / across as f64;
+        assert!(
+            without >= with - spacing,
+            "T = {t}: the frictionless front Z = {without:.3} trails the rough one {with:.3}"
+        );
+    }
     assert!(compression < 0.05, "largest compression {compression}: the start-up load is not resolved");
     if overridden {
         println!("dam break: setup overridden by MENISCUS_MM_* variables; deviations not asserted");
