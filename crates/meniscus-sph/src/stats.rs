@@ -19,8 +19,12 @@ pub struct StepStats {
     pub avg_density_error: Real,
     /// Largest compression `max(ρᵢ − ρ₀, 0) / ρ₀`.
     pub max_density_error: Real,
-    /// Particles outside the container box after the step (must stay 0).
+    /// Particles outside the container box after the step (must stay 0; with DFSPH's last-resort guard at the
+    /// faces it always does, see `wall_guard_hits`).
     pub particles_outside: usize,
+    /// Particles the solver's last-resort guard put back on a container face this step: the boundary did not
+    /// stop them before the face (DFSPH; 0 for `muller2003`, whose penalty walls have no guard).
+    pub wall_guard_hits: usize,
     /// Pressure-solver iterations this step (0 for explicit solvers).
     pub pressure_iterations: u32,
     /// Divergence-solver iterations this step (0 where the solver has none).

@@ -131,6 +131,7 @@ impl World {
             avg_density_error: scan.avg_compression,
             max_density_error: scan.max_compression,
             particles_outside: scan.outside,
+            wall_guard_hits: report.wall_guard_hits,
             pressure_iterations: report.pressure_iterations,
             divergence_iterations: report.divergence_iterations,
         };

@@ -1,5 +1,6 @@
-//! DFSPH end to end: no particle leaves the container in scenes like the built-ins, a thin plate stops a fast
-//! jet, both solves converge on a compressed block, and runs are bit-identical whatever the thread count.
+//! DFSPH end to end: no particle leaves the container in scenes like the built-ins (and the last-resort guard at its
+//! faces rarely has to act; the built-in scenes themselves are run in `meniscus-io`'s tests), a thin plate stops a
+//! fast jet, both solves converge on a compressed block, and runs are bit-identical whatever the thread count.
 
 mod common;
 
@@ -8,12 +9,21 @@ use meniscus_sph::{
     Aabb, DfsphParams, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3, World, WorldConfig,
 };
 
-/// Runs `config` until `t_end` (s); returns the most particles ever outside the container.
-fn max_outside(config: WorldConfig, t_end: Real) -> usize {
+/// Runs `config` until `t_end` (s); returns the most particles ever outside the container and the share of
+/// particle-steps in which the last-resort guard at the container faces acted (the guard keeps every particle
+/// inside by construction, so the first number alone proves nothing for DFSPH).
+fn max_outside(config: WorldConfig, t_end: Real) -> (usize, f64) {
     let mut world = World::new(config).unwrap();
-    let mut worst = 0;
-    world.run_until(t_end, |s| worst = worst.max(s.particles_outside)).unwrap();
-    worst
+    let (mut worst, mut guard, mut particle_steps) = (0, 0u64, 0u64);
+    let n = world.particle_count() as u64;
+    world
+        .run_until(t_end, |s| {
+            worst = worst.max(s.particles_outside);
+            guard += s.wall_guard_hits as u64;
+            particle_steps += n;
+        })
+        .unwrap();
+    (worst, guard as f64 / particle_steps.max(1) as f64)
 }
 
 fn b(min: [Real; 3], max: [Real; 3]) -> Aabb {
@@ -57,9 +67,14 @@ fn no_particle_leaves_built_in_like_scenes() {
         }),
     ];
     for (name, config) in scenes {
-        let outside = max_outside(config, 1.0);
-        println!("{name}: at most {outside} particles outside");
+        let (outside, guard) = max_outside(config, 1.0);
+        println!(
+            "{name}: at most {outside} particles outside; the wall guard acted in {:.3} % of particle-steps",
+            100.0 * guard
+        );
         assert_eq!(outside, 0, "{name}");
+        // A regression bound (the built-in scenes measure 0.002–0.67 %, `meniscus-io` tests), not physics.
+        assert!(guard < 0.01, "{name}: the wall guard acted in {:.3} % of particle-steps", 100.0 * guard);
     }
 }
 

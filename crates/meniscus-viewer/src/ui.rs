@@ -185,6 +185,7 @@ fn stats_section(ui: &mut egui::Ui, s: &PanelState, latest: Option<&SimUpdate>) 
             row("density err", format!("{:.2} % avg", 100.0 * u.stats.avg_density_error));
             row("", format!("{:.2} % max", 100.0 * u.stats.max_density_error));
             row("outside", format!("{}", u.stats.particles_outside));
+            row("wall guard", format!("{} this step", u.stats.wall_guard_hits));
         }
         row("draw calls", format!("{}", r.draw_calls));
         row("uploads", format!("{} ({:.1} MB)", r.buffer_uploads, r.bytes_uploaded as f64 / 1e6));

@@ -455,7 +455,7 @@ impl Solver for Dfsph {
             }
         }
         // Step 5 : advect.
-        advect_inside(particles, &env.container, dt);
+        let wall_guard_hits = advect_inside(particles, &env.container, dt);
         self.last_dt = dt;
         self.time += dt as f64;
         StepReport {
@@ -466,6 +466,7 @@ impl Solver for Dfsph {
             final_divergence_error,
             boundary_impulse,
             wall_friction_impulse: wall_friction,
+            wall_guard_hits,
         }
     }
 
@@ -533,21 +534,32 @@ fn boundary_impulse_on_fluid(sites: &[Site], imp: &Impulses, partials: &mut Vec<
 
 /// x += Δt v , then a last-resort guard: a particle that would end up beyond a container
 /// face is put back on the face and loses its velocity into the wall. The boundary particles normally stop the
-/// fluid well before the face; only isolated splash particles (density below ρ₀, so no pressure) can reach it.
-fn advect_inside(particles: &mut FluidParticles, container: &crate::Aabb, dt: Real) {
+/// fluid before the face (a particle resting on a wall sits about r from it); what reaches the face is mostly
+/// splash (density below ρ₀, so no pressure) and fluid squeezed into corners. Returns how many particles the
+/// guard put back.
+fn advect_inside(particles: &mut FluidParticles, container: &crate::Aabb, dt: Real) -> usize {
     let (lo, hi) = (container.min, container.max);
-    particles.positions.par_iter_mut().zip(particles.velocities.par_iter_mut()).for_each(|(x, v)| {
-        *x += dt * *v;
-        for axis in 0..3 {
-            if x[axis] < lo[axis] {
-                x[axis] = lo[axis];
-                v[axis] = v[axis].max(0.0);
-            } else if x[axis] > hi[axis] {
-                x[axis] = hi[axis];
-                v[axis] = v[axis].min(0.0);
+    particles
+        .positions
+        .par_iter_mut()
+        .zip(particles.velocities.par_iter_mut())
+        .map(|(x, v)| {
+            *x += dt * *v;
+            let mut guarded = false;
+            for axis in 0..3 {
+                if x[axis] < lo[axis] {
+                    x[axis] = lo[axis];
+                    v[axis] = v[axis].max(0.0);
+                    guarded = true;
+                } else if x[axis] > hi[axis] {
+                    x[axis] = hi[axis];
+                    v[axis] = v[axis].min(0.0);
+                    guarded = true;
+                }
             }
-        }
-    });
+            usize::from(guarded)
+        })
+        .sum()
 }
 
 mod passes;

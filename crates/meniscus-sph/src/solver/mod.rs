@@ -86,6 +86,9 @@ pub struct StepReport {
     pub boundary_impulse: Vec3,
     /// Impulse (N·s) of the static boundary's friction (`boundary_viscosity`) on the fluid during the step.
     pub wall_friction_impulse: Vec3,
+    /// Particles that the boundary did not stop before a container face this step, so that the last-resort
+    /// guard put them back on the face (0 for solvers without one).
+    pub wall_guard_hits: usize,
 }
 
 /// A method that advances fluid particles by one time step.

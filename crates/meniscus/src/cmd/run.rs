@@ -269,17 +269,21 @@ fn update_bar(bar: &ProgressBar, world: &World, stats: &meniscus_sph::StepStats,
     ));
 }
 
-/// Density errors over a run: the worst per-step mean compression and the worst single particle.
+/// What a run's steps add up to: the worst per-step mean compression, the worst single particle, and the
+/// particles stopped by the last-resort guard at the container faces.
 #[derive(Debug, Default)]
 struct DensityErrors {
     worst_mean: Real,
     worst_particle: Real,
+    /// Particle-steps in which the solver's last-resort guard put a particle back on a container face.
+    guard_hits: u64,
 }
 
 impl DensityErrors {
     fn record(&mut self, stats: &meniscus_sph::StepStats) {
         self.worst_mean = self.worst_mean.max(stats.avg_density_error);
         self.worst_particle = self.worst_particle.max(stats.max_density_error);
+        self.guard_hits += stats.wall_guard_hits as u64;
     }
 }
 
@@ -295,7 +299,8 @@ fn print_summary(
     let particle_steps = world.particle_count() as f64 * (world.steps() - steps_before) as f64;
     println!(
         "{}: {} particles, {} steps to t = {:.3} s in {:.1} s wall ({:.2e} particle-steps/s), density error: mean \
-         {:.3} % (worst step), max {:.2} % (worst particle), {} particles outside the container",
+         {:.3} % (worst step), max {:.2} % (worst particle), {} particles outside the container ({} particle-steps \
+         put back on a container face by the last-resort guard)",
         if failed { "stopped" } else { "done" },
         world.particle_count(),
         world.steps(),
@@ -304,7 +309,8 @@ fn print_summary(
         particle_steps / secs.max(1e-9),
         100.0 * density.worst_mean,
         100.0 * density.worst_particle,
-        world.last_stats().particles_outside
+        world.last_stats().particles_outside,
+        density.guard_hits
     );
     let (frames, dir) = (writer.frames_written(), writer.frames_dir().display());
     match writer.format() {

@@ -1,0 +1,131 @@
+//! Particle loss: every built-in scene, exactly as it ships (its own resolution, solver, solids and meshes), runs
+//! to its own `end_time` without an error; no fluid particle ever gets outside the container, and none gets
+//! deeper into a solid than its first layer of boundary particles (r below the surface; checked ten times per
+//! simulated second against each solid's closed mesh at its current pose). A particle resting on a solid sits
+//! about r outside its surface, so a centre up to r inside is a particle pressed into the boundary layer at an
+//! impact or an edge; one beyond it is leaking into the solid.
+//!
+//! The container check alone could not fail for DFSPH: its last-resort guard puts any particle that the
+//! boundary particles did not stop back on the face. How often the guard acted is reported per scene, as a share
+//! of all particle-steps, and bounded at 1 %: a regression bound at about 1.5 × the busiest scene measured
+//! (`wave_tank`, 0.67 %: fluid squeezed where the beach meets the floor and along the flume's side walls), not a
+//! physical limit. About three minutes in release mode on 2 cores.
+
+use meniscus_io::{BUILTIN_SCENES, load_scene};
+use meniscus_sph::{SolidMotion, TriangleMesh, Vec3, World};
+use std::time::Instant;
+
+/// Checks per simulated second for particles inside solids.
+const CHECKS_PER_SECOND: f32 = 10.0;
+/// Largest share of particle-steps the container guard may act in.
+const GUARD_BOUND: f64 = 0.01;
+
+/// The world-space meshes of every solid at the world's current time: static ones at their placement, moving
+/// ones at their current pose.
+fn current_solid_meshes(world: &World, initial: &[TriangleMesh]) -> Vec<TriangleMesh> {
+    let mut moving = world.solid_meshes().into_iter();
+    world
+        .config()
+        .solids
+        .iter()
+        .zip(initial)
+        .map(|(solid, mesh)| match solid.motion {
+            SolidMotion::Static => mesh.clone(),
+            _ => moving.next().expect("one current mesh per moving solid"),
+        })
+        .collect()
+}
+
+/// The point of triangle `[a, b, c]` closest to `p` (Ericson, Real-Time Collision Detection, 2005, §5.1.5).
+fn closest_on_triangle(p: Vec3, [a, b, c]: [Vec3; 3]) -> Vec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 >= d3 && d5 >= d6 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+/// How deep (m) the deepest fluid particle centre lies inside one of `meshes` (closed; bounding boxes
+/// first), 0 when none is inside, and how many are inside.
+fn deepest_inside(positions: &[Vec3], meshes: &[TriangleMesh]) -> (f32, usize) {
+    let mut deepest = (0.0f32, 0);
+    for mesh in meshes {
+        let lo = mesh.vertices.iter().copied().fold(Vec3::splat(f32::MAX), Vec3::min);
+        let hi = mesh.vertices.iter().copied().fold(Vec3::splat(f32::MIN), Vec3::max);
+        let candidates = positions.iter().filter(|p| p.cmpge(lo).all() && p.cmple(hi).all());
+        for &p in candidates.filter(|&&p| mesh.contains(p)) {
+            let depth = (0..mesh.triangles.len())
+                .map(|t| (closest_on_triangle(p, mesh.corners(t)) - p).length())
+                .fold(f32::MAX, f32::min);
+            deepest = (deepest.0.max(depth), deepest.1 + 1);
+        }
+    }
+    deepest
+}
+
+#[test]
+fn no_particle_ever_leaves_any_built_in_scene() {
+    let mut failures = Vec::new();
+    for builtin in BUILTIN_SCENES {
+        let name = builtin.name;
+        let scene = load_scene(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let mut world = World::new(scene.world.clone()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let initial = world.initial_solid_meshes();
+        let start = Instant::now();
+        let r = scene.world.particle_radius;
+        let (mut outside, mut inside, mut depth, mut guard, mut particle_steps) = (0, 0, 0.0f32, 0u64, 0u64);
+        let mut next_check = 0.0;
+        while world.time() < scene.end_time {
+            let stats = world.step().unwrap_or_else(|e| panic!("{name} became unstable: {e}"));
+            outside = outside.max(stats.particles_outside);
+            guard += stats.wall_guard_hits as u64;
+            particle_steps += world.particle_count() as u64;
+            if !initial.is_empty() && world.time() >= next_check {
+                next_check += 1.0 / CHECKS_PER_SECOND;
+                let meshes = current_solid_meshes(&world, &initial);
+                let (deepest, count) = deepest_inside(&world.particles().positions, &meshes);
+                (depth, inside) = (depth.max(deepest), inside.max(count));
+            }
+        }
+        let guard_share = guard as f64 / particle_steps.max(1) as f64;
+        println!(
+            "{name}: {} particles, {} steps to t = {:.3} s in {:.1} s; at most {outside} outside the container and \
+             {inside} inside a solid, the deepest {:.2} r below its surface; the wall guard acted in {guard} \
+             particle-steps ({:.3} %)",
+            world.particle_count(),
+            world.steps(),
+            world.time(),
+            start.elapsed().as_secs_f64(),
+            depth / r,
+            100.0 * guard_share
+        );
+        if outside > 0 || depth >= r || guard_share > GUARD_BOUND {
+            failures.push((name, outside, depth / r, guard_share));
+        }
+    }
+    assert!(failures.is_empty(), "(scene, most outside, deepest inside a solid / r, guard share): {failures:?}");
+}
