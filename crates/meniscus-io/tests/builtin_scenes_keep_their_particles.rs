@@ -7,9 +7,11 @@
 //!
 //! The container check alone could not fail for DFSPH: its last-resort guard puts any particle that the
 //! boundary particles did not stop back on the face. How often the guard acted is reported per scene, as a share
-//! of all particle-steps, and bounded at 1 %: a regression bound at about 1.5 × the busiest scene measured
-//! (`wave_tank`, 0.67 %: fluid squeezed where the beach meets the floor and along the flume's side walls), not a
-//! physical limit. About three minutes in release mode on 2 cores.
+//! of all particle-steps, and bounded at 1 %: a regression bound at about 1.5 × the busiest scene measured, not a
+//! physical limit. That scene is `wave_tank` (0.67 %), whose beach slab pierces the floor and both side walls: the
+//! same flume with a beach exactly as wide as the flume and meeting the floor at its toe needed the guard 15 ×
+//! less often (to 3 s: 6 772 against 101 395 particle-steps), so the boundary holds the fluid less well where a
+//! solid overlaps the container walls (not yet explained). About three minutes in release mode on 2 cores.
 
 use meniscus_io::{BUILTIN_SCENES, load_scene};
 use meniscus_sph::{SolidMotion, TriangleMesh, Vec3, World};
