@@ -7,11 +7,11 @@
 //!
 //! The container check alone could not fail for DFSPH: its last-resort guard puts any particle that the
 //! boundary particles did not stop back on the face. How often the guard acted is reported per scene, as a share
-//! of all particle-steps, and bounded at 1 %: a regression bound at about 1.5 × the busiest scene measured, not a
-//! physical limit. That scene is `wave_tank` (0.67 %), whose beach slab pierces the floor and both side walls: the
-//! same flume with a beach exactly as wide as the flume and meeting the floor at its toe needed the guard 15 ×
-//! less often (to 3 s: 6 772 against 101 395 particle-steps), so the boundary holds the fluid less well where a
-//! solid overlaps the container walls (not yet explained). About three minutes in release mode on 2 cores.
+//! of all particle-steps, and bounded at 0.2 %: a regression bound at about 3 × the busiest scene measured
+//! (`blob_bath`, 0.066 %; mostly splash), not a physical limit. `wave_tank` needed the guard in 0.67 % of its
+//! particle-steps while the shell of its beach slab, which pierces the floor and both side walls, was kept
+//! beyond the walls; without it 0.031 % (see `BoundaryParticles::build`). About three minutes in release mode
+//! on 2 cores.
 
 use meniscus_io::{BUILTIN_SCENES, load_scene};
 use meniscus_sph::{SolidMotion, TriangleMesh, Vec3, World};
@@ -20,7 +20,7 @@ use std::time::Instant;
 /// Checks per simulated second for particles inside solids.
 const CHECKS_PER_SECOND: f32 = 10.0;
 /// Largest share of particle-steps the container guard may act in.
-const GUARD_BOUND: f64 = 0.01;
+const GUARD_BOUND: f64 = 0.002;
 
 /// The world-space meshes of every solid at the world's current time: static ones at their placement, moving
 /// ones at their current pose.

@@ -73,7 +73,8 @@ fn no_particle_leaves_built_in_like_scenes() {
             100.0 * guard
         );
         assert_eq!(outside, 0, "{name}");
-        // A regression bound (the built-in scenes measure 0.002–0.67 %, `meniscus-io` tests), not physics.
+        // A regression bound, not physics: 0.11–0.34 % here; the built-in scenes, at their finer radii, measure
+        // 0.002–0.066 % (`meniscus-io` tests).
         assert!(guard < 0.01, "{name}: the wall guard acted in {:.3} % of particle-steps", 100.0 * guard);
     }
 }

@@ -60,8 +60,14 @@ impl BoundaryParticles {
         let walls = container.map(|c| WallLattice::new(c, sampling));
         let mut positions = walls.as_ref().map_or_else(Vec::new, WallLattice::points);
         let meshes: Vec<TriangleMesh> = solids.iter().map(|s| s.world_mesh(sampling.spacing)).collect();
+        // A solid that reaches through a container wall keeps only its shell inside the container: beyond the
+        // faces the wall's own layers stand for it, and the shell there would crowd the wall particles near the
+        // junction and shrink their volumes ψ (Akinci's 1/Σ W), leaving a weak spot in both. In `wave_tank`, whose
+        // beach pierces the floor and both side walls, the fluid reached the container faces 23 × less often
+        // without it (to 3 s: 4 386 against 101 395 particle-steps stopped by the advection guard).
         for mesh in &meshes {
-            positions.extend(solid_shell(mesh, sampling));
+            let shell = solid_shell(mesh, sampling);
+            positions.extend(shell.into_iter().filter(|p| container.is_none_or(|c| c.contains(*p))));
         }
         Self::with_walls(positions, walls, meshes, kernel, rest_density)
     }
@@ -283,6 +289,36 @@ mod tests {
         for probe in [Vec3::new(0.2 + r, r, 0.2 + r), Vec3::new(r, 0.1 + r, 0.2 + r), Vec3::new(r, r, 0.2 + r)] {
             let rho = density(probe);
             assert!((rho / rho0 - 1.0).abs() < 0.01, "density {rho} at {probe}");
+        }
+    }
+
+    #[test]
+    fn a_slab_through_the_walls_holds_the_fluid_like_a_plain_wall() {
+        // A slab whose top is 3 cm above the floor reaches through the floor and both side walls (as `wave_tank`'s
+        // beach does). A fluid particle resting on its top, in the middle and against a side wall, must read ρ₀
+        // within 1.5 %, as on a plain floor. Measured: 0.02 % and 0.3 % low; with the slab's shell kept beyond the
+        // walls 0.2 % and 4.3 % low (the weak spot where the fluid reached the container faces).
+        let r: Real = 0.01;
+        let h = 4.0 * r;
+        let rho0 = 1000.0;
+        let kernel = CubicSpline::new(h);
+        let container = Aabb::new(Vec3::ZERO, Vec3::new(0.4, 0.4, 0.4));
+        let slab = Solid {
+            shape: crate::boundary::SolidShape::Box { half_extents: Vec3::new(0.1, 0.04, 0.25) },
+            transform: crate::boundary::Transform { translation: Vec3::new(0.2, -0.01, 0.2), ..Default::default() },
+            motion: crate::boundary::SolidMotion::Static,
+            no_slip: false,
+        };
+        let b = BoundaryParticles::build(Some(&container), &[slab], &SamplingParams::for_radius(r), &kernel, rho0);
+        // Every particle outside the container is a wall particle (each of those lies beyond a face).
+        let walls = b.queries.walls.as_ref().map_or(0, WallLattice::len);
+        assert_eq!(b.positions.iter().filter(|p| !container.contains(**p)).count(), walls);
+        let fluid = fill_box(&Aabb::new(Vec3::new(0.0, 0.03, 0.0), Vec3::new(0.4, 0.2, 0.4)), r);
+        let mass = rho0 / lattice_sum(r, h, |r2| kernel.w(r2.sqrt()));
+        for probe in [Vec3::new(0.2 + r, 0.03 + r, 0.2 + r), Vec3::new(0.2 + r, 0.03 + r, r)] {
+            let f: Real = fluid.iter().map(|&y| mass * kernel.w((probe - y).length())).sum();
+            let rho = f + b.density_sums(probe, &kernel).density;
+            assert!((rho / rho0 - 1.0).abs() < 0.015, "density {rho} at {probe}");
         }
     }
 
