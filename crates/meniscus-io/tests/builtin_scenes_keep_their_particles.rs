@@ -8,7 +8,7 @@
 //! The container check alone could not fail for DFSPH: its last-resort guard puts any particle that the
 //! boundary particles did not stop back on the face. How often the guard acted is reported per scene, as a share
 //! of all particle-steps, and bounded at 0.2 %: a regression bound at about 3 × the busiest scene measured
-//! (`blob_bath`, 0.066 %; mostly splash), not a physical limit. `wave_tank` needed the guard in 0.67 % of its
+//! (`blob_bath`, 0.066 %), not a physical limit. `wave_tank` needed the guard in 0.67 % of its
 //! particle-steps while the shell of its beach slab, which pierces the floor and both side walls, was kept
 //! beyond the walls; without it 0.031 % (see `BoundaryParticles::build`). About three minutes in release mode
 //! on 2 cores.

@@ -534,9 +534,9 @@ fn boundary_impulse_on_fluid(sites: &[Site], imp: &Impulses, partials: &mut Vec<
 
 /// x += Δt v , then a last-resort guard: a particle that would end up beyond a container
 /// face is put back on the face and loses its velocity into the wall. The boundary particles normally stop the
-/// fluid before the face (a particle resting on a wall sits about r from it); what reaches the face is mostly
-/// splash (density below ρ₀, so no pressure) and fluid squeezed into corners. Returns how many particles the
-/// guard put back.
+/// fluid before the face (a particle resting on a wall sits about r from it), but not every particle: splash has
+/// a density below ρ₀ and so no pressure. Returns how many particles the guard put back (in the built-in scenes
+/// 0.002–0.07 % of the particle-steps, see `meniscus-io`'s tests).
 fn advect_inside(particles: &mut FluidParticles, container: &crate::Aabb, dt: Real) -> usize {
     let (lo, hi) = (container.min, container.max);
     particles
