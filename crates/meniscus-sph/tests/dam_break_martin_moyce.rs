@@ -143,6 +143,9 @@ struct Run {
     deep: usize,
     /// Most particles outside the container in any step.
     outside: usize,
+    /// Particles the last-resort guard put back on a container face, summed over the steps (the guard keeps
+    /// `outside` at 0 by construction; this counts what the walls themselves did not stop).
+    guarded: u64,
     /// Largest compression (ρ − ρ₀)/ρ₀ of any step.
     compression: Real,
 }
@@ -175,10 +178,11 @@ fn simulate(boundary_viscosity: Real, t_end_scaled: f64) -> Run {
     let time_scale = (2.0 * g / a as f64).sqrt();
     let t_end = t_end_scaled / time_scale;
     let mut series = vec![(0.0, (surge_front(&world.particles().positions, r, a, deep) / a) as f64)];
-    let (mut outside, mut snapshot, mut compression) = (0, Vec::new(), 0.0 as Real);
+    let (mut outside, mut guarded, mut snapshot, mut compression) = (0, 0, Vec::new(), 0.0 as Real);
     while (world.time() as f64) < t_end {
         let stats = world.step().unwrap();
         outside = outside.max(stats.particles_outside);
+        guarded += stats.wall_guard_hits as u64;
         compression = compression.max(stats.max_density_error);
         let z = surge_front(&world.particles().positions, r, a, deep) / a;
         let t = world.time() as f64 * time_scale;
@@ -187,7 +191,7 @@ fn simulate(boundary_viscosity: Real, t_end_scaled: f64) -> Run {
         }
         series.push((t, z as f64));
     }
-    Run { series, snapshot, particles: world.particle_count(), a, across, deep, outside, compression }
+    Run { series, snapshot, particles: world.particle_count(), a, across, deep, outside, guarded, compression }
 }
 
 #[test]
@@ -202,7 +206,12 @@ fn surge_front_follows_martin_moyce_1952() {
     let run = simulate(friction, t_end);
     // The same setup without wall friction: what the calibration changes, plotted and reported.
     let frictionless = simulate(0.0, t_end);
-    let Run { series, snapshot, particles, a, across, deep, outside, compression } = run;
+    let Run { series, snapshot, particles, a, across, deep, outside, guarded, compression } = run;
+    // Reported, not bounded (measured: 88 particle-steps, frictionless 553).
+    println!(
+        "dam break: the container's last-resort guard acted {guarded} times (frictionless walls: {})",
+        frictionless.guarded
+    );
     for &(t, z_ref) in &reference {
         let z = interpolate(&series, t);
         println!("T = {t:.2}: Z = {z:.3}, Martin & Moyce {z_ref:.2}, deviation {:+.1} %", (z - z_ref) / z_ref * 100.0);

@@ -89,6 +89,9 @@ fn hydrostatic_pressure_matches_rho_g_depth() {
         max_speed = max_speed.max(stats.max_speed);
         max_error = stats.avg_density_error.max(max_error);
         assert_eq!(stats.particles_outside, 0);
+        // The walls alone hold a resting tank: the last-resort guard at the faces (which keeps the count above
+        // at 0 by construction) must never act.
+        assert_eq!(stats.wall_guard_hits, 0, "a resting particle reached a container face");
         let p = world.particles();
         grid.rebuild(&p.positions);
         for (level, sum) in levels.iter().zip(&mut probe_sums) {
