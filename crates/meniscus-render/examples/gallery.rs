@@ -21,6 +21,9 @@ fn dam_break() -> WorldConfig {
         solver: SolverConfig::default(),
         time_step: TimeStepParams::default(),
         max_particles: 1_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: Vec::new(),
     }
 }

@@ -48,6 +48,9 @@ fn dam_break_frame() -> Frame {
         solver: SolverConfig::default(),
         time_step: TimeStepParams::default(),
         max_particles: 1_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: Vec::new(),
     };
     World::new(config).expect("valid dam break").frame()

@@ -39,6 +39,9 @@ fn config(with_boxes: bool) -> WorldConfig {
         solver: SolverConfig::Dfsph(DfsphParams::default()),
         time_step: TimeStepParams { max_dt: 0.001, ..TimeStepParams::default() },
         max_particles: 1_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids,
     }
 }

@@ -37,6 +37,9 @@ fn main() {
         solver: SolverConfig::Dfsph(DfsphParams { max_density_error, ..DfsphParams::default() }),
         time_step: TimeStepParams { cfl_factor: 0.4, max_dt: 0.005, ..TimeStepParams::default() },
         max_particles: 10_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: Vec::new(),
     };
     let setup = Instant::now();

@@ -37,6 +37,9 @@ fn dfsph_config(container: Aabb, blocks: Vec<Aabb>, max_dt: Real) -> WorldConfig
         solver: SolverConfig::Dfsph(DfsphParams::default()),
         time_step: TimeStepParams { cfl_factor: 0.4, max_dt, ..TimeStepParams::default() },
         max_particles: 1_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: Vec::new(),
         periodic: [false; 3],
     }

@@ -45,6 +45,20 @@ pub enum SimWarning {
         /// What to change in the scene, naming its keys.
         advice: String,
     },
+    /// An emitter's layer was not emitted because the fluid would exceed `max_particles`.
+    #[error(
+        "emission paused at t = {time:.3} s: {particles} particles and the next layer would exceed the limit of \
+         {limit} (simulation.max_particles); layers are skipped until outflows make room. Raise \
+         simulation.max_particles (or run with --max-particles), or add [[outflows]] boxes."
+    )]
+    ParticleLimit {
+        /// Simulated time (s).
+        time: Real,
+        /// Fluid particles at that time.
+        particles: usize,
+        /// The limit.
+        limit: usize,
+    },
 }
 
 /// A window of the average that has closed.

@@ -3,6 +3,7 @@
 //! [`crate::ConfigError`] follow the scene file's.
 
 use crate::boundary::Solid;
+use crate::emitter::Emitter;
 use crate::{Aabb, ConfigError, Real, Vec3};
 
 /// Default cap on the number of fluid particles; larger scenes need an explicit override.
@@ -35,6 +36,13 @@ pub struct WorldConfig {
     /// (Akinci et al. 2012); Müller 2003 ignores them (it only knows its penalty container walls).
     /// Fluid-block particles inside a solid, or closer than one spacing to its boundary particles, are removed.
     pub solids: Vec<Solid>,
+    /// Faces that inject fluid during the run (see [`crate::emitter`]); empty: the particle count only changes
+    /// through `outflows` and `domain`.
+    pub emitters: Vec<Emitter>,
+    /// Boxes (m) that remove every fluid particle inside them at the end of a step.
+    pub outflows: Vec<Aabb>,
+    /// A box (m) outside which fluid particles are removed at the end of a step; `None`: no such box.
+    pub domain: Option<Aabb>,
 }
 
 /// Physical properties of the fluid.
@@ -216,6 +224,7 @@ impl WorldConfig {
         for (i, solid) in self.solids.iter().enumerate() {
             solid.validate(&format!("solids[{i}]"))?;
         }
+        self.validate_flow()?;
         let dynamic = self.solids.iter().position(|s| matches!(s.motion, crate::SolidMotion::Dynamic { .. }));
         if let (SolverConfig::Muller2003(_), Some(i)) = (&self.solver, dynamic) {
             return Err(invalid(
@@ -228,6 +237,34 @@ impl WorldConfig {
             SolverConfig::Muller2003(p) => validate_muller(p),
             SolverConfig::Dfsph(p) => validate_dfsph(p),
         }
+    }
+
+    /// Emitters, outflow boxes and the domain box (their placement against static solids is checked when the
+    /// world is built, see [`crate::emission`]).
+    fn validate_flow(&self) -> Result<(), ConfigError> {
+        if let Some(d) = &self.domain
+            && !d.is_valid()
+        {
+            return Err(invalid("domain", describe_box(d), "min < max on every axis"));
+        }
+        for (i, b) in self.outflows.iter().enumerate() {
+            if !b.is_valid() {
+                return Err(invalid(&format!("outflows[{i}]"), describe_box(b), "min < max on every axis"));
+            }
+        }
+        for (i, e) in self.emitters.iter().enumerate() {
+            e.validate(&format!("emitters[{i}]"), self.particle_radius, &self.container, self.domain.as_ref())?;
+            let face = e.face_points(self.particle_radius);
+            if let Some(k) = self.outflows.iter().position(|b| face.iter().any(|p| b.contains(*p))) {
+                return Err(invalid(
+                    &format!("emitters[{i}].position"),
+                    format!("{:?}", e.position.to_array()),
+                    &format!("a face outside every outflow box (it reaches into outflows[{k}], which would remove \
+                              the fluid as it is emitted): move the emitter or the outflow box"),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The kernel support h (m) of the configured solver.
@@ -273,11 +310,13 @@ impl WorldConfig {
         crate::periodic::Periodicity::new(&self.container, self.periodic)
     }
 
-    /// The speed above which a run is aborted as unstable (m/s).
+    /// The speed above which a run is aborted as unstable (m/s). Without `time_step.abort_speed`, twenty
+    /// times the fastest plausible speed, that of a fall over the container height plus the fastest emitter's.
     pub fn abort_speed(&self) -> Real {
         self.time_step.abort_speed.unwrap_or_else(|| {
             let height = self.container.size().max_element();
-            20.0 * (2.0 * self.gravity.length() * height).sqrt() + 1.0
+            let emitted = self.emitters.iter().map(|e| e.speed).fold(0.0, Real::max);
+            20.0 * ((2.0 * self.gravity.length() * height).sqrt() + emitted) + 1.0
         })
     }
 }

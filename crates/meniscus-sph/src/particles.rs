@@ -44,6 +44,29 @@ impl FluidParticles {
         self.positions.is_empty()
     }
 
+    /// Appends a particle at `position` moving at `velocity` (m/s), with density `density` (kg/m³), no
+    /// acceleration and zero pressure; every field grows by one (may allocate).
+    pub fn push(&mut self, position: Vec3, velocity: Vec3, density: Real) {
+        self.positions.push(position);
+        self.velocities.push(velocity);
+        self.accelerations.push(Vec3::ZERO);
+        self.densities.push(density);
+        self.pressures.push(0.0);
+    }
+
+    /// Keeps the particles whose `keep` entry is true (one entry per particle), in order, in every field;
+    /// returns how many were removed.
+    pub fn retain_mask(&mut self, keep: &[bool]) -> usize {
+        debug_assert_eq!(keep.len(), self.len());
+        let before = self.len();
+        retain_by_mask(&mut self.positions, keep);
+        retain_by_mask(&mut self.velocities, keep);
+        retain_by_mask(&mut self.accelerations, keep);
+        retain_by_mask(&mut self.densities, keep);
+        retain_by_mask(&mut self.pressures, keep);
+        before - self.len()
+    }
+
     /// Reorders every field so that new index `k` holds what old index `perm[k]` held.
     pub fn permute(&mut self, perm: &[u32]) {
         self.permute_with(perm, &mut PermuteScratch::default());
@@ -57,6 +80,16 @@ impl FluidParticles {
         permute_into(&mut self.densities, perm, &mut scratch.scalars);
         permute_into(&mut self.pressures, perm, &mut scratch.scalars);
     }
+}
+
+/// Keeps `values[i]` where `keep[i]`, in order (a per-particle array following [`FluidParticles::retain_mask`];
+/// an array of another length is left alone).
+pub fn retain_by_mask<T>(values: &mut Vec<T>, keep: &[bool]) {
+    if values.len() != keep.len() {
+        return;
+    }
+    let mut k = keep.iter();
+    values.retain(|_| *k.next().unwrap_or(&true));
 }
 
 /// Scratch buffers for [`FluidParticles::permute_with`].
@@ -101,5 +134,16 @@ mod tests {
         p.permute(&[2, 0, 1]);
         assert_eq!(p.positions, vec![Vec3::Z, Vec3::X, Vec3::Y]);
         assert_eq!(p.densities, vec![3.0, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn push_and_retain_keep_the_fields_together() {
+        let mut p = FluidParticles::at_rest(vec![Vec3::X, Vec3::Y], 1.0, 1000.0);
+        p.push(Vec3::Z, Vec3::ONE, 990.0);
+        assert_eq!((p.len(), p.velocities[2], p.densities[2], p.pressures.len()), (3, Vec3::ONE, 990.0, 3));
+        assert_eq!(p.retain_mask(&[true, false, true]), 1);
+        assert_eq!(p.positions, vec![Vec3::X, Vec3::Z]);
+        assert_eq!(p.velocities, vec![Vec3::ZERO, Vec3::ONE]);
+        assert_eq!((p.accelerations.len(), p.densities, p.pressures.len()), (2, vec![1000.0, 990.0], 2));
     }
 }

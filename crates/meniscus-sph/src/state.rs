@@ -1,6 +1,7 @@
 //! The complete dynamic state of a [`crate::World`], for checkpoints: everything that, together with the
 //! [`crate::WorldConfig`] it was built from, determines every later step bit for bit.
 
+use crate::emitter::EmitterProgress;
 use crate::{Real, Vec3};
 
 /// A world's state at the end of a step. Rebuild the world from its configuration, then
@@ -25,6 +26,21 @@ pub struct WorldState {
     pub pressures: Vec<Real>,
     /// The solver's own per-particle arrays (warm starts), as [`crate::solver::Solver::save_state`] gives them.
     pub solver: Vec<Vec<Real>>,
+    /// Emitters' progress and the particle bookkeeping (default for scenes without emitters or outflows).
+    pub emission: EmissionState,
+}
+
+/// The emission and removal bookkeeping of a world (see [`crate::emission`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EmissionState {
+    /// Each emitter's progress, in `WorldConfig::emitters` order.
+    pub progress: Vec<EmitterProgress>,
+    /// Particles emitted since the start of the run.
+    pub emitted_total: u64,
+    /// Particles removed (outflow boxes, domain) since the start of the run.
+    pub removed_total: u64,
+    /// The particle-limit warning was raised.
+    pub full_warned: bool,
 }
 
 /// Why a state does not fit a world.

@@ -29,6 +29,10 @@ pub struct StepStats {
     pub pressure_iterations: u32,
     /// Divergence-solver iterations this step (0 where the solver has none).
     pub divergence_iterations: u32,
+    /// Particles the emitters added at the end of this step.
+    pub emitted: usize,
+    /// Particles removed at the end of this step (in an outflow box or outside the domain).
+    pub removed: usize,
 }
 
 /// `(mean, max)` of `max(ρ − ρ₀, 0)/ρ₀` over `densities`.

@@ -3,6 +3,7 @@
 use crate::boundary::sampling::{SamplingParams, fluid_to_keep};
 use crate::boundary::{BoundaryParticles, MovingBoundary, SolidPose};
 use crate::compression::{self, CompressionWatch, SimWarning};
+use crate::emission::Emission;
 use crate::error::{ConfigError, SimError};
 use crate::kernels::CubicSpline;
 use crate::lattice::fill_box;
@@ -35,6 +36,8 @@ pub struct World {
     compression: CompressionWatch,
     /// A warning raised by a step and not yet taken by [`World::take_warning`].
     warning: Option<SimWarning>,
+    /// Emitters, outflow boxes and the domain: the particles added and removed at the end of each step.
+    emission: Emission,
 }
 
 /// Buffers of the per-step reordering into cell order and of the after-step scan, kept so that stepping does
@@ -51,6 +54,7 @@ impl World {
     pub fn new(config: WorldConfig) -> Result<Self, ConfigError> {
         config.validate()?;
         let radius = config.particle_radius;
+        let emission = Emission::new(&config, SamplingParams::for_radius(radius).spacing)?;
         let mut positions = initial_positions(&config)?;
         let solver: Box<dyn Solver> = match config.solver {
             SolverConfig::Muller2003(p) => {
@@ -63,7 +67,7 @@ impl World {
                         &CubicSpline::new(4.0 * radius),
                         config.fluid.rest_density,
                     );
-                    trim_fluid(&mut positions, &everything, radius)?;
+                    trim_fluid(&mut positions, &everything, radius, !config.emitters.is_empty())?;
                 }
                 let h = solver.support_radius();
                 let solids =
@@ -72,7 +76,7 @@ impl World {
             }
             SolverConfig::Dfsph(p) => {
                 let everything = build_boundary(&config, &config.solids);
-                trim_fluid(&mut positions, &everything, radius)?;
+                trim_fluid(&mut positions, &everything, radius, !config.emitters.is_empty())?;
                 let fixed: Vec<Solid> = config.solids.iter().filter(|s| !s.is_moving()).cloned().collect();
                 let boundary =
                     if fixed.len() == config.solids.len() { everything } else { build_boundary(&config, &fixed) };
@@ -113,11 +117,13 @@ impl World {
             last_report: StepReport::default(),
             compression: CompressionWatch::default(),
             warning: None,
+            emission,
         };
         Ok(world)
     }
 
-    /// Advances by one adaptive time step. Fails, leaving the state as the step left it, when a particle's
+    /// Advances by one adaptive time step. At its end, particles in an outflow box or outside the domain are
+    /// removed and the emitters' due layers added (see [`crate::emission`]). Fails, leaving the state as the step left it, when a particle's
     /// position or velocity becomes non-finite, its speed exceeds the abort limit, or the mean compression
     /// stays far beyond a liquid's (see [`crate::compression`]; a milder one raises a warning for
     /// [`World::take_warning`]).
@@ -135,8 +141,10 @@ impl World {
             self.particles.positions.par_iter_mut().for_each(|x| *x = p.wrap_position(*x));
         }
         self.last_report = report;
+        let t0 = self.time;
         self.time += report.dt as f64;
         self.steps += 1;
+        let (removed, emitted) = self.exchange_particles(t0);
         let scan = ParticleScan::of(&self.particles, &self.config, &mut self.reorder.scans);
         if let Some((particle, field)) = scan.non_finite {
             return Err(SimError::NonFinite { time: self.time as Real, step: self.steps, particle, field });
@@ -151,6 +159,8 @@ impl World {
             wall_guard_hits: report.wall_guard_hits,
             pressure_iterations: report.pressure_iterations,
             divergence_iterations: report.divergence_iterations,
+            emitted,
+            removed,
         };
         self.last_stats = stats;
         let limit = self.config.abort_speed();
@@ -164,6 +174,42 @@ impl World {
         }
         self.watch_compression(&stats)?;
         Ok(stats)
+    }
+
+    /// The end-of-step removal and emission over the step that started at `t0` (s), with the solver's
+    /// per-particle state following; raises the particle-limit warning when a layer first did not fit. Returns
+    /// the particles removed and emitted.
+    fn exchange_particles(&mut self, t0: f64) -> (usize, usize) {
+        let removed = self.emission.remove(&mut self.particles, &self.config);
+        if removed > 0 {
+            self.solver.retain(self.emission.kept());
+        }
+        if self.config.emitters.is_empty() {
+            return (removed, 0);
+        }
+        let moving = self.solver.moving_solids();
+        let exchange = self.emission.emit_all(&mut self.particles, &self.config, (t0, self.time), moving);
+        if exchange.emitted > 0 {
+            self.solver.extend(exchange.emitted);
+        }
+        if exchange.limit_reached {
+            self.warning = Some(SimWarning::ParticleLimit {
+                time: self.time as Real,
+                particles: self.particles.len(),
+                limit: self.config.max_particles,
+            });
+        }
+        (removed, exchange.emitted)
+    }
+
+    /// Particles the emitters added since the start of the run.
+    pub fn emitted_total(&self) -> u64 {
+        self.emission.emitted_total()
+    }
+
+    /// Particles removed (outflow boxes, domain) since the start of the run.
+    pub fn removed_total(&self) -> u64 {
+        self.emission.removed_total()
     }
 
     /// Feeds the step into the compression watch: a window far beyond [`compression::STOP_COMPRESSION`] is an
@@ -350,6 +396,7 @@ impl World {
             densities: p.densities.clone(),
             pressures: p.pressures.clone(),
             solver: self.solver.save_state(),
+            emission: self.emission.state().clone(),
         }
     }
 
@@ -358,6 +405,7 @@ impl World {
     pub fn restore_state(&mut self, state: WorldState) -> Result<(), StateError> {
         state.check()?;
         let n = state.len();
+        self.emission.restore(state.emission).map_err(StateError::Inconsistent)?;
         self.solver.load_state(state.solver, n).map_err(StateError::Solver)?;
         self.particles = FluidParticles {
             positions: state.positions,
@@ -388,7 +436,8 @@ impl World {
 
     /// Bins the particles, puts them (and the solver's per-particle state) into the grid's cell order and builds
     /// the neighbour lists for that order. Particle indices are therefore not stable from step to step. The
-    /// permutation and the permuted copies live in reused buffers: stepping does not allocate.
+    /// permutation and the permuted copies live in reused buffers: stepping does not allocate while the particle count stays
+    /// the same (a step whose emitters add particles grows the buffers and may allocate).
     fn rebuild_neighbors_reordering(&mut self) {
         let buffers = &mut self.reorder;
         self.neighbors.rebuild_reordering_into(&self.particles.positions, &mut buffers.perm);
@@ -410,18 +459,24 @@ fn build_boundary(config: &WorldConfig, solids: &[Solid]) -> BoundaryParticles {
 }
 
 /// Removes fluid particles inside a solid or closer than one lattice spacing (2r) to a boundary particle.
-fn trim_fluid(positions: &mut Vec<Vec3>, boundary: &BoundaryParticles, radius: Real) -> Result<(), ConfigError> {
+/// An empty fluid is an error unless the scene `emits` (has emitters).
+fn trim_fluid(
+    positions: &mut Vec<Vec3>,
+    boundary: &BoundaryParticles,
+    radius: Real,
+    emits: bool,
+) -> Result<(), ConfigError> {
     let keep = fluid_to_keep(positions, &boundary.meshes, &boundary.grid, 2.0 * radius);
     let mut k = keep.iter();
     positions.retain(|_| *k.next().unwrap_or(&true));
-    if positions.is_empty() {
+    if positions.is_empty() && !emits {
         return Err(ConfigError::NoParticles("every fluid particle lies inside a solid or against a wall".into()));
     }
     Ok(())
 }
 
 /// Lattice points of every fluid block; points of a block that fall inside an earlier block are dropped, so
-/// overlapping blocks do not stack particles.
+/// overlapping blocks do not stack particles. A scene with emitters may start without fluid.
 fn initial_positions(config: &WorldConfig) -> Result<Vec<Vec3>, ConfigError> {
     let radius = config.particle_radius;
     let estimate: f64 = config.fluid_blocks.iter().map(|b| b.volume() as f64 / (8.0 * (radius as f64).powi(3))).sum();
@@ -433,7 +488,7 @@ fn initial_positions(config: &WorldConfig) -> Result<Vec<Vec3>, ConfigError> {
         let earlier = &config.fluid_blocks[..k];
         positions.extend(fill_box(block, radius).into_iter().filter(|p| !earlier.iter().any(|b| b.contains(*p))));
     }
-    if positions.is_empty() {
+    if positions.is_empty() && config.emitters.is_empty() {
         return Err(ConfigError::NoParticles(
             "every fluid block is smaller than one particle spacing (2 × particle_radius)".into(),
         ));

@@ -99,6 +99,9 @@ fn config(flow: Flow, method: Method) -> WorldConfig {
         solver,
         time_step: TimeStepParams { max_dt: DT, min_dt: 1.0e-9, abort_speed: Some(1.0), ..TimeStepParams::default() },
         max_particles: 100_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: vec![slab(-wall, 0.0, extent, SolidMotion::Static), slab(L, L + wall, extent, top)],
     }
 }

@@ -81,6 +81,9 @@ fn soak_world(solver: SolverConfig, solids: Vec<Solid>) -> World {
         solver,
         time_step: TimeStepParams::default(),
         max_particles: 10_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids,
     })
     .unwrap()

@@ -274,6 +274,9 @@ mod tests {
             solver: Default::default(),
             time_step: Default::default(),
             max_particles: 100_000,
+            emitters: Vec::new(),
+            outflows: Vec::new(),
+            domain: None,
             solids: Vec::new(),
         }
     }

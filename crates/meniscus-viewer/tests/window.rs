@@ -49,6 +49,9 @@ fn small_dam() -> WorldConfig {
         time_step: Default::default(),
         max_particles: 1_000_000,
         // A static obstacle downstream, which the viewer must draw.
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: vec![Solid {
             shape: SolidShape::Box { half_extents: Vec3::new(0.05, 0.08, 0.05) },
             transform: Transform { translation: Vec3::new(0.65, 0.08, 0.1), ..Transform::default() },

@@ -26,7 +26,7 @@ use super::{Environment, FluidNeighbors, Solver, StepReport};
 use crate::boundary::{BoundaryParticles, MovingBoundary, SolidPose};
 use crate::kernels::CubicSpline;
 use crate::neighbors::NeighborLists;
-use crate::particles::{FluidParticles, permute_into};
+use crate::particles::{FluidParticles, permute_into, retain_by_mask};
 use crate::periodic::Periodicity;
 use crate::rigid::coupling::{CouplingInput, FluidState, Impulses, advance_bodies, fluid_impulses, friction_impulses};
 use crate::{DfsphParams, Real, Vec3};
@@ -487,6 +487,26 @@ impl Solver for Dfsph {
         if self.kappa.len() == perm.len() {
             permute_into(&mut self.kappa, perm, &mut self.permute_scratch);
             permute_into(&mut self.kappa_v, perm, &mut self.permute_scratch);
+        }
+    }
+
+    /// Compacts κ and κᵛ (and the tracked per-particle impulses) with the particles' mask.
+    fn retain(&mut self, keep: &[bool]) {
+        retain_by_mask(&mut self.kappa, keep);
+        retain_by_mask(&mut self.kappa_v, keep);
+        if let Some(t) = &mut self.tracking {
+            retain_by_mask(&mut t.particles, keep);
+        }
+    }
+
+    /// New particles start without warm start (κ = κᵛ = 0) and with no tracked impulse.
+    fn extend(&mut self, added: usize) {
+        if !self.kappa.is_empty() {
+            self.kappa.resize(self.kappa.len() + added, 0.0);
+            self.kappa_v.resize(self.kappa_v.len() + added, 0.0);
+        }
+        if let Some(t) = &mut self.tracking {
+            t.particles.resize(t.particles.len() + added, Vec3::ZERO);
         }
     }
 

@@ -119,6 +119,13 @@ pub trait Solver: Send + std::fmt::Debug {
     /// Reorders per-particle solver state (warm starts) like [`FluidParticles::permute`].
     fn permute(&mut self, _perm: &[u32]) {}
 
+    /// Particles were removed: keeps the per-particle state (warm starts, tracked impulses) whose `keep`
+    /// entry is true, like [`FluidParticles::retain_mask`].
+    fn retain(&mut self, _keep: &[bool]) {}
+
+    /// `added` particles were appended: their per-particle state starts at zero (no warm start).
+    fn extend(&mut self, _added: usize) {}
+
     /// The solver's state that carries over from one step to the next (e.g. warm-start values), one array
     /// per quantity, for checkpoints. Stateless solvers return nothing.
     fn save_state(&self) -> Vec<Vec<Real>> {

@@ -19,6 +19,9 @@ pub fn dfsph_config(radius: Real, container: Aabb, blocks: Vec<Aabb>) -> WorldCo
         solver: SolverConfig::Dfsph(DfsphParams::default()),
         time_step: TimeStepParams { cfl_factor: 0.4, max_dt: 0.005, ..TimeStepParams::default() },
         max_particles: 1_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
         solids: Vec::new(),
     }
 }
