@@ -8,18 +8,23 @@
 //!
 //! The payload is little endian: strings and arrays are prefixed with their length (u64), floats are IEEE
 //! `f32`/`f64` bit patterns, so a state reads back bit for bit. Field order is that of [`Checkpoint`].
+//! Version 2 appends the emission state (emitters' progress, emitted and removed totals, the particle-limit
+//! warning flag) after the solver arrays; version 1 files (without it) are still read, with an empty one.
 
 use crate::atomic::write_atomically;
 use crate::output::ParticleFormat;
 use crate::pvd::PvdEntry;
-use meniscus_sph::{Real, Vec3, WorldConfig, WorldState};
+use meniscus_sph::emitter::EmitterProgress;
+use meniscus_sph::{EmissionState, Real, Vec3, WorldConfig, WorldState};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// Magic bytes at the start of every checkpoint.
 pub const MAGIC: &[u8; 8] = b"MNSCCKPT";
 /// The checkpoint layout this build writes and reads.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
+/// The oldest layout this build still reads (no emission state).
+pub const OLDEST_VERSION: u32 = 1;
 /// File name extension of checkpoints.
 pub const EXTENSION: &str = "mckpt";
 const HEADER_LEN: usize = 8 + 4 + 8 + 4;
@@ -150,6 +155,7 @@ pub fn encode_checkpoint(c: &Checkpoint) -> Vec<u8> {
     o.reals(&w.pressures);
     o.u64(w.solver.len() as u64);
     w.solver.iter().for_each(|a| o.reals(a));
+    encode_emission(&mut o, &w.emission);
     let payload = o.0;
     let mut bytes = Vec::with_capacity(HEADER_LEN + payload.len());
     bytes.extend_from_slice(MAGIC);
@@ -158,6 +164,31 @@ pub fn encode_checkpoint(c: &Checkpoint) -> Vec<u8> {
     bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
     bytes.extend_from_slice(&payload);
     bytes
+}
+
+fn encode_emission(o: &mut Out, e: &EmissionState) {
+    o.u64(e.progress.len() as u64);
+    for p in &e.progress {
+        o.u64(p.extruded.to_bits());
+        o.u64(p.layers);
+    }
+    o.u64(e.emitted_total);
+    o.u64(e.removed_total);
+    o.u32(u32::from(e.full_warned));
+}
+
+fn decode_emission(i: &mut In) -> Result<EmissionState, String> {
+    let n = i.len(16)?;
+    let progress = (0..n)
+        .map(|_| Ok(EmitterProgress { extruded: f64::from_bits(i.u64()?), layers: i.u64()? }))
+        .collect::<Result<Vec<_>, String>>()?;
+    let (emitted_total, removed_total) = (i.u64()?, i.u64()?);
+    let full_warned = match i.u32()? {
+        0 => false,
+        1 => true,
+        k => return Err(format!("emission flag {k} is neither 0 nor 1")),
+    };
+    Ok(EmissionState { progress, emitted_total, removed_total, full_warned })
 }
 
 struct In<'a> {
@@ -214,8 +245,10 @@ pub fn parse_checkpoint(bytes: &[u8]) -> Result<Checkpoint, String> {
     }
     let mut header = In { bytes: &bytes[8..HEADER_LEN], at: 0 };
     let version = header.u32()?;
-    if version != VERSION {
-        return Err(format!("checkpoint format version {version}; this build reads version {VERSION}"));
+    if !(OLDEST_VERSION..=VERSION).contains(&version) {
+        return Err(format!(
+            "checkpoint format version {version}; this build reads versions {OLDEST_VERSION} to {VERSION}"
+        ));
     }
     let len = header.u64()?;
     let crc = header.u32()?;
@@ -226,12 +259,12 @@ pub fn parse_checkpoint(bytes: &[u8]) -> Result<Checkpoint, String> {
     if crc32fast::hash(payload) != crc {
         return Err("checksum mismatch: the file is damaged".into());
     }
-    let checkpoint = decode_payload(&mut In { bytes: payload, at: 0 })?;
+    let checkpoint = decode_payload(&mut In { bytes: payload, at: 0 }, version)?;
     checkpoint.world.check().map_err(|e| e.to_string())?;
     Ok(checkpoint)
 }
 
-fn decode_payload(i: &mut In) -> Result<Checkpoint, String> {
+fn decode_payload(i: &mut In, version: u32) -> Result<Checkpoint, String> {
     let scene_origin = i.str()?;
     let scene_name = i.str()?;
     let scene_kind = match i.u32()? {
@@ -257,10 +290,12 @@ fn decode_payload(i: &mut In) -> Result<Checkpoint, String> {
     let (densities, pressures) = (i.reals()?, i.reals()?);
     let arrays = i.len(8)?;
     let solver = (0..arrays).map(|_| i.reals()).collect::<Result<_, _>>()?;
+    let emission = if version >= 2 { decode_emission(i)? } else { EmissionState::default() };
     if i.at != i.bytes.len() {
         return Err(format!("{} unexpected bytes after the state", i.bytes.len() - i.at));
     }
-    let world = WorldState { time, steps, mass, positions, velocities, accelerations, densities, pressures, solver };
+    let world =
+        WorldState { time, steps, mass, positions, velocities, accelerations, densities, pressures, solver, emission };
     Ok(Checkpoint {
         scene_origin,
         scene_name,
@@ -340,6 +375,12 @@ mod tests {
                 densities: vec![1000.5; n],
                 pressures: vec![3.25; n],
                 solver: vec![vec![1.0, 2.0, 3.0], vec![]],
+                emission: EmissionState {
+                    progress: vec![EmitterProgress { extruded: 0.1 + 0.2, layers: 15 }, EmitterProgress::default()],
+                    emitted_total: 450,
+                    removed_total: 7,
+                    full_warned: true,
+                },
             },
         }
     }
@@ -362,8 +403,25 @@ mod tests {
             assert!(parse_checkpoint(&bytes[..cut]).is_err(), "truncation at {cut} not detected");
         }
         let mut other_version = bytes.clone();
-        other_version[8..12].copy_from_slice(&2u32.to_le_bytes());
-        assert!(parse_checkpoint(&other_version).unwrap_err().contains("version 2"));
+        other_version[8..12].copy_from_slice(&3u32.to_le_bytes());
+        assert!(parse_checkpoint(&other_version).unwrap_err().contains("version 3"));
+    }
+
+    /// A version-1 file is the version-2 payload without the emission state at its end.
+    #[test]
+    fn version_1_checkpoints_read_with_an_empty_emission_state() {
+        let mut c = sample();
+        c.world.emission = EmissionState::default();
+        let v2 = encode_checkpoint(&c);
+        let emission_len = 8 + 8 + 8 + 4;
+        let payload = &v2[HEADER_LEN..v2.len() - emission_len];
+        let mut v1 = Vec::new();
+        v1.extend_from_slice(MAGIC);
+        v1.extend_from_slice(&1u32.to_le_bytes());
+        v1.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        v1.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+        v1.extend_from_slice(payload);
+        assert_eq!(parse_checkpoint(&v1).unwrap(), c);
     }
 
     #[test]

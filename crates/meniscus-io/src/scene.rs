@@ -101,6 +101,11 @@ struct SceneFile {
     #[serde(default)]
     solids: Vec<solids::SolidSection>,
     probes: Option<probes::ProbesSection>,
+    #[serde(default)]
+    emitters: Vec<flow::EmitterSection>,
+    #[serde(default)]
+    outflows: Vec<BoxSection>,
+    domain: Option<BoxSection>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -282,10 +287,10 @@ impl SceneFile {
         let sim = &self.simulation;
         check_positive("simulation.end_time", sim.end_time)?;
         check_positive("simulation.fps", sim.fps)?;
-        if self.fluid.blocks.is_empty() {
+        if self.fluid.blocks.is_empty() && self.emitters.is_empty() {
             return Err((
                 "fluid".into(),
-                "the scene needs at least one [[fluid.blocks]] table with min and max".into(),
+                "the scene needs at least one [[fluid.blocks]] table with min and max (or [[emitters]])".into(),
             ));
         }
         let container: Aabb = self.container.into();
@@ -304,6 +309,9 @@ impl SceneFile {
             time_step: self.time_step_params(),
             max_particles: sim.max_particles,
             solids: solids::solids(&self.solids, path.as_deref())?,
+            emitters: flow::emitters(&self.emitters)?,
+            outflows: flow::outflows(&self.outflows),
+            domain: self.domain.map(Aabb::from),
         };
         Ok(Scene {
             name: name.to_string(),
@@ -355,6 +363,7 @@ fn check_positive(key: &str, v: Real) -> Result<(), KeyedError> {
     if v.is_finite() && v > 0.0 { Ok(()) } else { Err((key.into(), format!("{v} is invalid: expected a number > 0"))) }
 }
 
+mod flow;
 mod probes;
 mod solids;
 pub use probes::SceneProbes;

@@ -6,7 +6,7 @@
 
 use crate::scene::{FORMAT_VERSION, Scene};
 use meniscus_sph::rigid::{Interpolation, Motion};
-use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, SolverConfig, TriangleMesh, Vec3};
+use meniscus_sph::{Aabb, EmitterShape, Real, Solid, SolidMotion, SolidShape, SolverConfig, TriangleMesh, Vec3};
 use std::fmt::Write;
 
 /// A float as TOML: shortest text that reads back to the same `f32`, always with a `.` or exponent.
@@ -185,7 +185,32 @@ fn scene_to_toml(scene: &Scene) -> String {
         let _ = write!(t, "\n[[fluid.blocks]]\n{}", boxed(b));
     }
     write_solver(&mut t, &w.solver, w.fluid.viscosity);
+    write_flow(&mut t, w);
     t
+}
+
+/// `[[emitters]]`, `[[outflows]]` and `[domain]`, when the scene has them.
+fn write_flow(t: &mut String, w: &meniscus_sph::WorldConfig) {
+    for e in &w.emitters {
+        let _ = writeln!(t, "\n[[emitters]]");
+        let _ = match e.shape {
+            EmitterShape::Rectangle { width, height } => {
+                writeln!(t, "shape = \"rectangle\"\nwidth = {}\nheight = {}", num(width), num(height))
+            }
+            EmitterShape::Disc { radius } => writeln!(t, "shape = \"disc\"\nradius = {}", num(radius)),
+        };
+        let _ = writeln!(t, "position = {}\ndirection = {}", vec3(e.position), vec3(e.direction));
+        let _ = writeln!(t, "speed = {}\nstart = {}", num(e.speed), num(e.start));
+        if e.end.is_finite() {
+            let _ = writeln!(t, "end = {}", num(e.end));
+        }
+    }
+    for b in &w.outflows {
+        let _ = write!(t, "\n[[outflows]]\n{}", boxed(b));
+    }
+    if let Some(d) = &w.domain {
+        let _ = write!(t, "\n[domain]\n{}", boxed(d));
+    }
 }
 
 /// `walls = "no_slip"` or `"free_slip"` where the wall viscosity is one of those, else the explicit value.
@@ -275,5 +300,29 @@ mod tests {
         assert!(native.toml.contains("periodic = [true, false, true]"), "{}", native.toml);
         let again = parse_scene(&native.toml, "periodic.toml", "periodic", None).unwrap();
         assert_eq!(again.world, scene.world);
+    }
+
+    #[test]
+    fn emitters_outflows_and_the_domain_round_trip() {
+        use meniscus_sph::{Emitter, Vec3};
+        let mut scene = load_scene("dam_break").unwrap();
+        let c = scene.world.container;
+        let jet = Emitter {
+            shape: EmitterShape::Rectangle { width: 0.1, height: 0.05 },
+            position: c.center() + Vec3::new(0.0, 0.3, 0.0),
+            direction: Vec3::new(0.6, -0.8, 0.0),
+            speed: 1.25,
+            start: 0.1,
+            end: f32::INFINITY,
+        };
+        let disc = Emitter { shape: EmitterShape::Disc { radius: 0.04 }, end: 0.7, ..jet };
+        scene.world.emitters = vec![jet, disc];
+        scene.world.outflows = vec![Aabb::new(c.max - Vec3::splat(0.1), c.max)];
+        scene.world.domain = Some(c.expanded(0.05));
+        scene.world.validate().unwrap();
+        let native = scene_to_native(&scene, "jet");
+        assert!(native.toml.contains("[[emitters]]") && native.toml.contains("[domain]"), "{}", native.toml);
+        let again = parse_scene(&native.toml, "jet.toml", "jet", None).unwrap();
+        assert_eq!(again.world, scene.world, "{}", native.toml);
     }
 }

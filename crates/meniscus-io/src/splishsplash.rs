@@ -177,6 +177,9 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
         time_step,
         max_particles: DEFAULT_MAX_PARTICLES,
         solids,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
     };
     let description = format!("imported from SPlisHSPlasH scene {name}");
     Ok(Scene {
