@@ -63,6 +63,11 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
         description: "A dam break hits a wall fitted with four pressure sensors (Lobovský et al. 2014, H = 0.3 m)",
         toml: include_str!("../../../scenes/dam_break_impact.toml"),
     },
+    BuiltinScene {
+        name: "emitter",
+        description: "A rectangular jet fills a tank; an outflow box at the far end keeps the level",
+        toml: include_str!("../../../scenes/emitter.toml"),
+    },
 ];
 
 /// OBJ meshes that built-in scenes refer to, by the file name used in their `mesh = ...` keys.

@@ -3,7 +3,7 @@
 use super::{CommandResult, input_error, print_warnings};
 use clap::Args;
 use meniscus_io::load_scene;
-use meniscus_sph::World;
+use meniscus_sph::{EmitterShape, Real, World, WorldConfig};
 
 /// Arguments of `meniscus check`.
 #[derive(Debug, Args)]
@@ -26,5 +26,34 @@ pub fn run(args: &CheckArgs) -> CommandResult {
         scene.end_time,
         scene.fps
     );
+    print_flow(&scene.world);
     Ok(())
+}
+
+/// The scene's emitters (shape, face particles, flux), outflow boxes and domain, one line each.
+fn print_flow(world: &WorldConfig) {
+    let r = world.particle_radius;
+    for (i, e) in world.emitters.iter().enumerate() {
+        let shape = match e.shape {
+            EmitterShape::Rectangle { width, height } => format!("rectangle {width} × {height} m"),
+            EmitterShape::Disc { radius } => format!("disc of radius {radius} m"),
+        };
+        let points = e.face_points(r).len();
+        let flux = points as Real * e.speed / (2.0 * r);
+        let end = if e.end.is_finite() { format!("{} s", e.end) } else { "the end".into() };
+        println!(
+            "  emitters[{i}]: {shape} at {:?} along {:?}, {} m/s, {points} particles per layer ({flux:.0} \
+             particles/s) from {} s to {end}",
+            e.position.to_array(),
+            e.unit_direction().to_array(),
+            e.speed,
+            e.start
+        );
+    }
+    for (i, b) in world.outflows.iter().enumerate() {
+        println!("  outflows[{i}]: removes the particles in min = {:?}, max = {:?}", b.min.to_array(), b.max.to_array());
+    }
+    if let Some(d) = &world.domain {
+        println!("  domain: removes the particles outside min = {:?}, max = {:?}", d.min.to_array(), d.max.to_array());
+    }
 }

@@ -370,6 +370,15 @@ fn print_summary(
         world.last_stats().particles_outside,
         density.guard_hits
     );
+    let config = world.config();
+    if !config.emitters.is_empty() || !config.outflows.is_empty() || config.domain.is_some() {
+        println!(
+            "particles: {} emitted, {} removed (outflow boxes and domain) since the start, {} now",
+            world.emitted_total(),
+            world.removed_total(),
+            world.particle_count()
+        );
+    }
     let (frames, dir) = (writer.frames_written(), writer.frames_dir().display());
     match writer.format() {
         ParticleFormat::Vtu => println!("{frames} frames in {dir}; open {} in ParaView", writer.pvd_path().display()),
