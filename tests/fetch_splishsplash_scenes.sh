@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Extracts SPlisHSPlasH's example scenes DamBreakModel.json and DoubleDamBreak.json from the pysplishsplash
+# Extracts SPlisHSPlasH's example scenes DamBreakModel.json, DoubleDamBreak.json and Emitter.json from the pysplishsplash
 # wheel on PyPI into DIR (default: target/splishsplash-scenes). They are not committed: they are
 # SPlisHSPlasH's files, under its licence. Prints DIR. Usage: tests/fetch_splishsplash_scenes.sh [DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir="${1:-target/splishsplash-scenes}"
 mkdir -p "$dir"
-if [ -f "$dir/DamBreakModel.json" ] && [ -f "$dir/DoubleDamBreak.json" ]; then
+if [ -f "$dir/DamBreakModel.json" ] && [ -f "$dir/DoubleDamBreak.json" ] && [ -f "$dir/Emitter.json" ]; then
   echo "$dir"
   exit 0
 fi
@@ -18,7 +18,7 @@ python3 - "$wheels" "$dir" <<'PY'
 import pathlib, sys, zipfile
 wheels, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
 wheel = next(wheels.glob("pysplishsplash-*.whl"))
-wanted = {"DamBreakModel.json", "DoubleDamBreak.json"}
+wanted = {"DamBreakModel.json", "DoubleDamBreak.json", "Emitter.json"}
 with zipfile.ZipFile(wheel) as z:
     for name in z.namelist():
         if "/Scenes/" in name and name.rsplit("/", 1)[-1] in wanted:

@@ -21,6 +21,9 @@
 //!   rotation (`rotationAngle` in radians → degrees) and translation. Dynamic bodies are kept static, with a
 //!   warning (animated and dynamic solids are a later issue).
 //!
+//! - `Emitters` and the emitter keys of `Materials[0]` → `[[emitters]]`, `[domain]` and `max_particles` (see
+//!   [`emitters`]).
+//!
 //! Every key that is not used is listed in [`Scene::warnings`]; nothing is dropped silently.
 
 use crate::scene::Scene;
@@ -163,7 +166,8 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
     let solver = solver(config, fluid.rest_density, r)?;
     let (container, solids) = rigid_bodies(root, r, path.as_deref())?;
     let fluid_blocks = fluid_blocks(root, r)?;
-    if fluid_blocks.is_empty() {
+    let flow = emitters::flow(root, r, radius, &fluid_blocks)?;
+    if fluid_blocks.is_empty() && flow.emitters.is_empty() {
         return Err(("FluidBlocks".into(), "the scene needs at least one fluid block".into()));
     }
     let world = WorldConfig {
@@ -175,11 +179,11 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
         fluid_blocks,
         solver,
         time_step,
-        max_particles: DEFAULT_MAX_PARTICLES,
+        max_particles: flow.max_particles.unwrap_or(DEFAULT_MAX_PARTICLES),
         solids,
-        emitters: Vec::new(),
+        emitters: flow.emitters,
         outflows: Vec::new(),
-        domain: None,
+        domain: flow.domain,
     };
     let description = format!("imported from SPlisHSPlasH scene {name}");
     Ok(Scene {
@@ -193,6 +197,8 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
         probes: Default::default(),
     })
 }
+
+mod emitters;
 
 fn time_step(config: &Map<String, Value>, r: &mut Reader) -> Result<TimeStepParams, Keyed> {
     let d = TimeStepParams::default();

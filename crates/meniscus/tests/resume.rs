@@ -61,6 +61,32 @@ fn killed_and_resumed_muller2003_run_matches_an_uninterrupted_one_bit_for_bit() 
     kill_resume_and_compare("[solver]\nmethod = \"muller2003\"\n");
 }
 
+/// A jet over the collapsing column for the whole run, and an outflow box over the far end: the particle count
+/// grows and shrinks between the checkpoints.
+const EMITTER: &str = r#"[solver]
+method = "dfsph"
+[[emitters]]
+shape = "rectangle"
+width = 0.06
+height = 0.04
+position = [0.25, 0.3, 0.05]
+direction = [1.0, 0.2, 0.0]
+speed = 1.2
+[[outflows]]
+min = [0.5, 0.0, 0.0]
+max = [0.6, 0.4, 0.1]
+"#;
+
+#[test]
+fn killed_and_resumed_run_with_an_emitter_and_an_outflow_matches_an_uninterrupted_one_bit_for_bit() {
+    let dir = kill_resume_and_compare(EMITTER);
+    let frames = files(&dir.path().join("whole").join("tank"));
+    let last = frames.iter().rfind(|p| p.file_name().unwrap().to_string_lossy().starts_with("particles_")).unwrap();
+    let text = String::from_utf8_lossy(&std::fs::read(last).unwrap()).into_owned();
+    let count: usize = text.split("NumberOfPoints=\"").nth(1).and_then(|t| t.split('"').next()).unwrap().parse().unwrap();
+    assert_ne!(count, 750, "the particle count did not change: {}", last.display());
+}
+
 /// A light box dropped beside the column: the wave reaches it and it floats.
 const FLOATING_BOX: &str = r#"[solver]
 method = "dfsph"

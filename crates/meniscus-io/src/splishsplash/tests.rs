@@ -114,7 +114,10 @@ fn splishsplash_example_scenes_import_when_available() {
         double.world.container,
         Aabb::new(Vec3::new(-half, 1.5 - half, -half), Vec3::new(half, 1.5 + half, half))
     );
-    for scene in [dam, double] {
+    let emitter = crate::load_scene_file(&dir.join("Emitter.json")).unwrap();
+    assert_eq!(emitter.world.emitters.len(), 2);
+    assert!(emitter.world.domain.is_some() && emitter.world.max_particles > 8000);
+    for scene in [dam, double, emitter] {
         let again = parse_scene(&scene_to_native(&scene, "x").toml, "converted", &scene.name, None).unwrap();
         assert_eq!(again.world, scene.world);
     }

@@ -1,0 +1,153 @@
+//! SPlisHSPlasH's `Emitters` array and the emitter keys of `Materials[0]`, onto `[[emitters]]`, `[domain]`
+//! and `max_particles`:
+//!
+//! - `width`, `height`: particle counts in SPlisHSPlasH; a `type` 0 (box) emitter becomes a rectangle of
+//!   `width · 2r` by `height · 2r`, a `type` 1 (circle) one a disc of radius `width · r` (its diameter is
+//!   `width` particles);
+//! - `translation` → `position`; the direction is the local x axis after `rotationAxis` / `rotationAngle`
+//!   (radians). Meniscus puts a rectangle's width horizontal (its face axes, `Emitter::face_axes`), which is
+//!   SPlisHSPlasH's local z when the rotation keeps the local y axis vertical; a rotation that rolls the face
+//!   about the direction is warned about;
+//! - `velocity` → `speed`, `emitStartTime` / `emitEndTime` → `start` / `end`;
+//! - `emitterBoxMin` / `emitterBoxMax` (the box outside which SPlisHSPlasH takes emitted particles away) →
+//!   `[domain]`; `maxEmitterParticles` → `max_particles` = the fluid blocks' lattice count plus it;
+//!   `emitterReuseParticles` = true is warned about (Meniscus removes such particles, it does not re-emit them).
+
+use super::{Keyed, Reader, join, object};
+use meniscus_sph::lattice::lattice_counts;
+use meniscus_sph::{Aabb, Emitter, EmitterShape, Real, Transform, Vec3};
+use serde_json::{Map, Value};
+
+/// What the emitter keys give a scene.
+#[derive(Debug, Default)]
+pub(super) struct Flow {
+    pub(super) emitters: Vec<Emitter>,
+    pub(super) domain: Option<Aabb>,
+    /// `max_particles` when `maxEmitterParticles` is given.
+    pub(super) max_particles: Option<usize>,
+}
+
+/// Reads `Emitters` and the emitter keys of `Materials[0]` for particles of `radius` (m) and the fluid `blocks`.
+pub(super) fn flow(root: &Map<String, Value>, r: &mut Reader, radius: Real, blocks: &[Aabb]) -> Result<Flow, Keyed> {
+    let mut out = Flow::default();
+    if let Some(list) = r.get(root, "", "Emitters") {
+        let list = list.as_array().ok_or(("Emitters".to_string(), "expected an array".to_string()))?;
+        for (i, e) in list.iter().enumerate() {
+            out.emitters.push(emitter(object(e, &format!("Emitters[{i}]"))?, &format!("Emitters[{i}]"), r, radius)?);
+        }
+    }
+    let Some(material) = root.get("Materials").and_then(Value::as_array).and_then(|l| l.first()) else {
+        return Ok(out);
+    };
+    let (m, path) = (object(material, "Materials[0]")?, "Materials[0]");
+    let lo = r.vec3(m, path, "emitterBoxMin")?;
+    let hi = r.vec3(m, path, "emitterBoxMax")?;
+    out.domain = match (lo, hi) {
+        (Some(lo), Some(hi)) => Some(Aabb::new(lo, hi)),
+        (None, None) => None,
+        _ => return Err((join(path, "emitterBoxMax"), "emitterBoxMin and emitterBoxMax go together".into())),
+    };
+    if let Some(extra) = r.number(m, path, "maxEmitterParticles")? {
+        let initial: usize = blocks.iter().map(|b| lattice_counts(b, radius).iter().product::<usize>()).sum();
+        out.max_particles = Some(initial + extra.max(0.0) as usize);
+    }
+    if r.boolean(m, path, "emitterReuseParticles")?.unwrap_or(false) {
+        r.warnings.push(
+            "Materials[0].emitterReuseParticles: Meniscus removes particles that leave the domain box \
+             (emitterBoxMin/Max) and emits new ones; the counts are the same"
+                .into(),
+        );
+    }
+    Ok(out)
+}
+
+fn emitter(e: &Map<String, Value>, path: &str, r: &mut Reader, radius: Real) -> Result<Emitter, Keyed> {
+    let spacing = 2.0 * radius;
+    let width = r.number(e, path, "width")?.unwrap_or(5.0);
+    let height = r.number(e, path, "height")?.unwrap_or(5.0);
+    let shape = match r.number(e, path, "type")?.unwrap_or(0.0) as i64 {
+        0 => EmitterShape::Rectangle { width: width * spacing, height: height * spacing },
+        1 => {
+            if e.contains_key("height") {
+                r.warnings.push(format!("{path}.height: a circle emitter's size is its width alone"));
+            }
+            EmitterShape::Disc { radius: width * radius }
+        }
+        t => return Err((join(path, "type"), format!("emitter type {t}: expected 0 (box) or 1 (circle)"))),
+    };
+    let rotation = Transform {
+        rotation_axis: r.vec3(e, path, "rotationAxis")?.unwrap_or(Vec3::Y),
+        rotation_angle_deg: r.number(e, path, "rotationAngle")?.unwrap_or(0.0).to_degrees(),
+        ..Transform::default()
+    }
+    .rotation();
+    let direction = rotation * Vec3::X;
+    let emitter = Emitter {
+        shape,
+        position: r.vec3(e, path, "translation")?.unwrap_or(Vec3::ZERO),
+        direction,
+        speed: r.number(e, path, "velocity")?.unwrap_or(1.0),
+        start: r.number(e, path, "emitStartTime")?.unwrap_or(0.0),
+        end: r.number(e, path, "emitEndTime")?.unwrap_or(Real::INFINITY),
+    };
+    let (width_axis, _) = emitter.face_axes();
+    if matches!(shape, EmitterShape::Rectangle { .. }) && width_axis.dot(rotation * Vec3::Z).abs() < 0.999 {
+        r.warnings.push(format!(
+            "{path}: the rotation turns the face about its direction; Meniscus keeps the rectangle's width \
+             horizontal (along {:?})",
+            width_axis.to_array()
+        ));
+    }
+    Ok(emitter)
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::splishsplash::parse_splishsplash_scene;
+    use crate::{parse_scene, scene_to_native};
+    use meniscus_sph::{EmitterShape, Vec3};
+
+    /// The keys of SPlisHSPlasH's example `Emitter.json`: a box and a circle emitter, the emitter box and limit.
+    const SCENE: &str = r#"{
+      "Configuration": { "particleRadius": 0.025, "simulationMethod": 4 },
+      "Materials": [ { "id": "Fluid", "maxEmitterParticles": 8000, "emitterReuseParticles": false,
+                       "emitterBoxMin": [-2.0, -2.5, -2.0], "emitterBoxMax": [1.0, 4, 2.0] } ],
+      "RigidBodies": [ { "geometryFile": "../models/UnitBox.obj", "translation": [0, 1, 0],
+                         "scale": [2.6, 2.1, 1.0], "isWall": true } ],
+      "Emitters": [
+        { "width": 8, "height": 3, "translation": [-1.2, 0.75, 0.0], "rotationAxis": [1, 0, 0],
+          "rotationAngle": 0, "velocity": 2, "type": 0, "emitEndTime": 2 },
+        { "width": 7, "translation": [0.9, 0.3, 0.0], "rotationAxis": [0, 1, 0],
+          "rotationAngle": 3.1415926535897932384626433832795, "velocity": 3, "type": 1,
+          "emitStartTime": 2, "emitEndTime": 5 } ],
+      "FluidBlocks": [ { "start": [-1.25, 0.0, -0.5], "end": [0.5, 0.2, 0.5] } ]
+    }"#;
+
+    #[test]
+    fn emitters_map_onto_emitters_the_emitter_box_onto_the_domain() {
+        let scene = parse_splishsplash_scene(SCENE, "e.json", "e", None).unwrap();
+        let w = &scene.world;
+        let [jet, disc] = w.emitters.as_slice() else { panic!("{:?}", w.emitters) };
+        assert_eq!(jet.shape, EmitterShape::Rectangle { width: 0.4, height: 0.15000001 });
+        assert_eq!((jet.position, jet.direction, jet.speed, jet.start, jet.end), (Vec3::new(-1.2, 0.75, 0.0), Vec3::X, 2.0, 0.0, 2.0));
+        assert_eq!(disc.shape, EmitterShape::Disc { radius: 0.175 });
+        assert!((disc.direction - Vec3::NEG_X).length() < 1e-6, "{}", disc.direction);
+        assert_eq!((disc.speed, disc.start, disc.end), (3.0, 2.0, 5.0));
+        assert_eq!(w.domain.map(|d| (d.min, d.max)), Some((Vec3::new(-2.0, -2.5, -2.0), Vec3::new(1.0, 4.0, 2.0))));
+        // The block holds 35 × 4 × 20 lattice cells.
+        assert_eq!(w.max_particles, 35 * 4 * 20 + 8000);
+        assert!(scene.warnings.iter().all(|m| !m.contains("Emitters") && !m.contains("emitter")), "{:?}", scene.warnings);
+        let again = parse_scene(&scene_to_native(&scene, "e").toml, "converted", "e", None).unwrap();
+        assert_eq!(again.world, scene.world);
+    }
+
+    #[test]
+    fn bad_emitters_are_refused_by_key() {
+        let e = parse_splishsplash_scene(&SCENE.replace("\"type\": 1", "\"type\": 2"), "e.json", "e", None);
+        let e = e.unwrap_err().to_string();
+        assert!(e.contains("Emitters[1].type"), "{e}");
+        let e = parse_splishsplash_scene(&SCENE.replace("[0.9, 0.3, 0.0]", "[1.5, 0.3, 0.0]"), "e.json", "e", None);
+        let e = e.unwrap_err().to_string();
+        assert!(e.contains("emitters[1].position") && e.contains("container"), "{e}");
+    }
+}
