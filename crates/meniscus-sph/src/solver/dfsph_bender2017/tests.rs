@@ -71,3 +71,21 @@ fn stepping_without_the_grid_permutation_is_refused() {
     particles.positions.reverse();
     solver.step(&mut particles, &neighbors, &env);
 }
+
+#[test]
+fn removal_compacts_and_emission_extends_the_warm_starts() {
+    let r = 0.02;
+    let container = Aabb::new(Vec3::ZERO, Vec3::new(0.4, 0.4, 0.4));
+    let kernel = CubicSpline::new(4.0 * r);
+    let boundary = BoundaryParticles::build(Some(&container), &[], &SamplingParams::for_radius(r), &kernel, 1000.0);
+    let mut solver = Dfsph::new(DfsphParams::default(), r, boundary);
+    let n = 7;
+    solver.kappa = (0..n).map(|i| i as Real).collect();
+    solver.kappa_v = (0..n).map(|i| -(i as Real)).collect();
+    let keep: Vec<bool> = (0..n).map(|i| i % 3 != 1).collect();
+    solver.retain(&keep);
+    solver.extend(2);
+    let state = solver.save_state();
+    assert_eq!(state[0], vec![0.0, 2.0, 3.0, 5.0, 6.0, 0.0, 0.0]);
+    assert_eq!(state[1], vec![0.0, -2.0, -3.0, -5.0, -6.0, 0.0, 0.0]);
+}
