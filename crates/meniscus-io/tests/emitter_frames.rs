@@ -13,10 +13,8 @@ fn every_format_writes_each_frame_with_its_own_particle_count() {
     let mut world = World::new(scene.world).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let formats = [ParticleFormat::Vtu, ParticleFormat::Ply, ParticleFormat::Bgeo, ParticleFormat::BgeoGz];
-    let mut writers: Vec<FrameWriter> = formats
-        .iter()
-        .map(|&f| FrameWriter::create(&dir.path().join(f.extension()), "emitter", f).unwrap())
-        .collect();
+    let mut writers: Vec<FrameWriter> =
+        formats.iter().map(|&f| FrameWriter::create(&dir.path().join(f.extension()), "emitter", f).unwrap()).collect();
     let mut counts = Vec::new();
     for until in [0.0, 0.1, 0.2] {
         while world.time() < until {

@@ -259,8 +259,10 @@ impl WorldConfig {
                 return Err(invalid(
                     &format!("emitters[{i}].position"),
                     format!("{:?}", e.position.to_array()),
-                    &format!("a face outside every outflow box (it reaches into outflows[{k}], which would remove \
-                              the fluid as it is emitted): move the emitter or the outflow box"),
+                    &format!(
+                        "a face outside every outflow box (it reaches into outflows[{k}], which would remove \
+                              the fluid as it is emitted): move the emitter or the outflow box"
+                    ),
                 ));
             }
         }

@@ -48,19 +48,14 @@ impl Emission {
     /// The bookkeeping for `config`; fails when an emitter's face reaches into a static solid (the solids' world
     /// meshes for boundary `spacing`, m).
     pub(crate) fn new(config: &WorldConfig, spacing: Real) -> Result<Self, ConfigError> {
-        let static_meshes: Vec<(Aabb, TriangleMesh)> = if config.emitters.is_empty() {
+        // The static solids' meshes (with their index in `config.solids`), only needed when something is emitted.
+        let fixed: Vec<(usize, (Aabb, TriangleMesh))> = if config.emitters.is_empty() {
             Vec::new()
         } else {
             let fixed = config.solids.iter().enumerate().filter(|(_, s)| !s.is_moving());
-            fixed
-                .map(|(_, s)| {
-                    let mesh = s.world_mesh(spacing);
-                    (Aabb::from_points(&mesh.vertices).unwrap_or(Aabb::new(Vec3::ZERO, Vec3::ZERO)), mesh)
-                })
-                .collect()
+            fixed.map(|(k, s)| (k, with_bounds(s.world_mesh(spacing)))).collect()
         };
-        let static_index: Vec<usize> =
-            config.solids.iter().enumerate().filter(|(_, s)| !s.is_moving()).map(|(k, _)| k).collect();
+        let (solid_index, static_meshes): (Vec<usize>, Vec<(Aabb, TriangleMesh)>) = fixed.into_iter().unzip();
         for (i, e) in config.emitters.iter().enumerate() {
             let face = e.face_points(config.particle_radius);
             let hit = face.iter().find_map(|p| inside_any(&static_meshes, *p).map(|k| (*p, k)));
@@ -69,12 +64,14 @@ impl Emission {
                     "a face outside every solid; its lattice point {:?} lies inside solids[{}]: move the emitter's \
                      position out of the solid (e.g. onto its surface, facing away from it) or shrink the face",
                     p.to_array(),
-                    static_index[k]
+                    solid_index[k]
                 );
-                return Err(invalid(&format!("emitters[{i}].position"), format!("{:?}", e.position.to_array()), &expected));
+                let position = format!("{:?}", e.position.to_array());
+                return Err(invalid(&format!("emitters[{i}].position"), position, &expected));
             }
         }
-        let state = EmissionState { progress: vec![EmitterProgress::default(); config.emitters.len()], ..Default::default() };
+        let state =
+            EmissionState { progress: vec![EmitterProgress::default(); config.emitters.len()], ..Default::default() };
         Ok(Self { state, static_meshes, ..Self::default() })
     }
 
@@ -213,12 +210,12 @@ impl Emission {
 /// The current world meshes of the moving solids at time `t` (s), with their bounding boxes.
 fn moving_meshes(moving: Option<&MovingBoundary>, t: Real) -> Vec<(Aabb, TriangleMesh)> {
     let Some(m) = moving.filter(|m| !m.is_empty()) else { return Vec::new() };
-    (0..m.solids.len())
-        .map(|k| {
-            let mesh = m.world_mesh(k, t);
-            (Aabb::from_points(&mesh.vertices).unwrap_or(Aabb::new(Vec3::ZERO, Vec3::ZERO)), mesh)
-        })
-        .collect()
+    (0..m.solids.len()).map(|k| with_bounds(m.world_mesh(k, t))).collect()
+}
+
+/// A mesh with its bounding box (a degenerate box at the origin for a mesh without vertices).
+fn with_bounds(mesh: TriangleMesh) -> (Aabb, TriangleMesh) {
+    (Aabb::from_points(&mesh.vertices).unwrap_or(Aabb::new(Vec3::ZERO, Vec3::ZERO)), mesh)
 }
 
 /// The index of the first mesh (in `meshes`) that contains `p`.

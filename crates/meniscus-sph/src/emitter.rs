@@ -108,7 +108,13 @@ impl Emitter {
 
     /// Checks sizes, direction, speed and times, and that the face lies inside `container` and `domain`;
     /// `key` is the scene-file path (e.g. `emitters[0]`), `radius` the particle radius (m).
-    pub fn validate(&self, key: &str, radius: Real, container: &Aabb, domain: Option<&Aabb>) -> Result<(), ConfigError> {
+    pub fn validate(
+        &self,
+        key: &str,
+        radius: Real,
+        container: &Aabb,
+        domain: Option<&Aabb>,
+    ) -> Result<(), ConfigError> {
         let spacing = 2.0 * radius;
         match self.shape {
             EmitterShape::Rectangle { width, height } => {

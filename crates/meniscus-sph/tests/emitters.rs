@@ -6,8 +6,8 @@ mod common;
 
 use common::dfsph_config;
 use meniscus_sph::{
-    Aabb, ConfigError, Emitter, EmitterShape, Real, SimWarning, Solid, SolidMotion, SolidShape, Transform, Vec3,
-    World, WorldConfig,
+    Aabb, ConfigError, Emitter, EmitterShape, Real, SimWarning, Solid, SolidMotion, SolidShape, Transform, Vec3, World,
+    WorldConfig,
 };
 
 const R: Real = 0.01;
@@ -97,16 +97,24 @@ fn an_emitter_inside_a_solid_or_outside_the_container_is_refused_by_key() {
         ..blocking_box()
     }];
     let e = World::new(config).unwrap_err();
-    assert!(matches!(&e, ConfigError::InvalidValue { key, expected, .. }
-        if key == "emitters[0].position" && expected.contains("solids[0]")), "{e}");
+    assert!(
+        matches!(&e, ConfigError::InvalidValue { key, expected, .. }
+        if key == "emitters[0].position" && expected.contains("solids[0]")),
+        "{e}"
+    );
     let mut config = jet_config();
     config.emitters[0].position.z = 0.02;
     let e = World::new(config).unwrap_err();
-    assert!(matches!(&e, ConfigError::InvalidValue { key, expected, .. }
-        if key == "emitters[0].position" && expected.contains("container")), "{e}");
+    assert!(
+        matches!(&e, ConfigError::InvalidValue { key, expected, .. }
+        if key == "emitters[0].position" && expected.contains("container")),
+        "{e}"
+    );
     let mut config = jet_config();
     config.emitters[0].speed = 0.0;
-    assert!(matches!(World::new(config).unwrap_err(), ConfigError::InvalidValue { key, .. } if key == "emitters[0].speed"));
+    assert!(
+        matches!(World::new(config).unwrap_err(), ConfigError::InvalidValue { key, .. } if key == "emitters[0].speed")
+    );
 }
 
 /// The jet into a tank with a resting pool and an outflow box over the far end.
@@ -184,7 +192,8 @@ fn a_restored_state_mid_emission_continues_bit_for_bit() {
     run(&mut resumed, 0.45, |_, _| {});
     assert_eq!(resumed.steps(), whole.steps());
     assert_eq!((resumed.emitted_total(), resumed.removed_total()), (whole.emitted_total(), whole.removed_total()));
-    let bits = |w: &World| w.particles().positions.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+    let bits =
+        |w: &World| w.particles().positions.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect::<Vec<_>>();
     assert!(bits(&resumed) == bits(&whole), "positions differ after the restore");
 }
 

@@ -83,7 +83,8 @@ fn killed_and_resumed_run_with_an_emitter_and_an_outflow_matches_an_uninterrupte
     let frames = files(&dir.path().join("whole").join("tank"));
     let last = frames.iter().rfind(|p| p.file_name().unwrap().to_string_lossy().starts_with("particles_")).unwrap();
     let text = String::from_utf8_lossy(&std::fs::read(last).unwrap()).into_owned();
-    let count: usize = text.split("NumberOfPoints=\"").nth(1).and_then(|t| t.split('"').next()).unwrap().parse().unwrap();
+    let count: usize =
+        text.split("NumberOfPoints=\"").nth(1).and_then(|t| t.split('"').next()).unwrap().parse().unwrap();
     assert_ne!(count, 750, "the particle count did not change: {}", last.display());
 }
 

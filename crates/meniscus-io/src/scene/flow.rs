@@ -48,7 +48,8 @@ pub(super) fn outflows(sections: &[BoxSection]) -> Vec<Aabb> {
 
 impl EmitterSection {
     fn emitter(&self, key: &str) -> Result<Emitter, KeyedError> {
-        let missing = |what: &str, shape: &str| (format!("{key}.{what}"), format!("a {shape} emitter needs `{what}` (m)"));
+        let missing =
+            |what: &str, shape: &str| (format!("{key}.{what}"), format!("a {shape} emitter needs `{what}` (m)"));
         let extra = |what: &str, shape: &str| {
             (format!("{key}.{what}"), format!("a {shape} emitter has no `{what}`; remove it"))
         };

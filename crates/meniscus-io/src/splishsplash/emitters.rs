@@ -128,15 +128,23 @@ mod tests {
         let scene = parse_splishsplash_scene(SCENE, "e.json", "e", None).unwrap();
         let w = &scene.world;
         let [jet, disc] = w.emitters.as_slice() else { panic!("{:?}", w.emitters) };
-        assert_eq!(jet.shape, EmitterShape::Rectangle { width: 0.4, height: 0.15000001 });
-        assert_eq!((jet.position, jet.direction, jet.speed, jet.start, jet.end), (Vec3::new(-1.2, 0.75, 0.0), Vec3::X, 2.0, 0.0, 2.0));
+        let EmitterShape::Rectangle { width, height } = jet.shape else { panic!("{:?}", jet.shape) };
+        assert!((width - 0.4).abs() < 1e-6 && (height - 0.15).abs() < 1e-6, "8 × 3 particles: {width} × {height}");
+        assert_eq!(
+            (jet.position, jet.direction, jet.speed, jet.start, jet.end),
+            (Vec3::new(-1.2, 0.75, 0.0), Vec3::X, 2.0, 0.0, 2.0)
+        );
         assert_eq!(disc.shape, EmitterShape::Disc { radius: 0.175 });
         assert!((disc.direction - Vec3::NEG_X).length() < 1e-6, "{}", disc.direction);
         assert_eq!((disc.speed, disc.start, disc.end), (3.0, 2.0, 5.0));
         assert_eq!(w.domain.map(|d| (d.min, d.max)), Some((Vec3::new(-2.0, -2.5, -2.0), Vec3::new(1.0, 4.0, 2.0))));
         // The block holds 35 × 4 × 20 lattice cells.
         assert_eq!(w.max_particles, 35 * 4 * 20 + 8000);
-        assert!(scene.warnings.iter().all(|m| !m.contains("Emitters") && !m.contains("emitter")), "{:?}", scene.warnings);
+        assert!(
+            scene.warnings.iter().all(|m| !m.contains("Emitters") && !m.contains("emitter")),
+            "{:?}",
+            scene.warnings
+        );
         let again = parse_scene(&scene_to_native(&scene, "e").toml, "converted", "e", None).unwrap();
         assert_eq!(again.world, scene.world);
     }

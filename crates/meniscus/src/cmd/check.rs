@@ -51,7 +51,11 @@ fn print_flow(world: &WorldConfig) {
         );
     }
     for (i, b) in world.outflows.iter().enumerate() {
-        println!("  outflows[{i}]: removes the particles in min = {:?}, max = {:?}", b.min.to_array(), b.max.to_array());
+        println!(
+            "  outflows[{i}]: removes the particles in min = {:?}, max = {:?}",
+            b.min.to_array(),
+            b.max.to_array()
+        );
     }
     if let Some(d) = &world.domain {
         println!("  domain: removes the particles outside min = {:?}, max = {:?}", d.min.to_array(), d.max.to_array());
