@@ -9,9 +9,10 @@
 //!   SPlisHSPlasH's local z when the rotation keeps the local y axis vertical; a rotation that rolls the face
 //!   about the direction is warned about;
 //! - `velocity` → `speed`, `emitStartTime` / `emitEndTime` → `start` / `end`;
-//! - `emitterBoxMin` / `emitterBoxMax` (the box outside which SPlisHSPlasH takes emitted particles away) →
-//!   `[domain]`; `maxEmitterParticles` → `max_particles` = the fluid blocks' lattice count plus it;
-//!   `emitterReuseParticles` = true is warned about (Meniscus removes such particles, it does not re-emit them).
+//! - with `emitterReuseParticles` = true, SPlisHSPlasH takes the particles outside `emitterBoxMin` /
+//!   `emitterBoxMax` away and emits them again: that box becomes `[domain]` (Meniscus removes them and emits new
+//!   ones, the counts are the same). Without reuse the box does nothing in SPlisHSPlasH and is not mapped
+//!   (warned about when given); `maxEmitterParticles` → `max_particles` = the fluid blocks' lattice count plus it.
 
 use super::{Keyed, Reader, join, object};
 use meniscus_sph::lattice::lattice_counts;
@@ -42,21 +43,31 @@ pub(super) fn flow(root: &Map<String, Value>, r: &mut Reader, radius: Real, bloc
     let (m, path) = (object(material, "Materials[0]")?, "Materials[0]");
     let lo = r.vec3(m, path, "emitterBoxMin")?;
     let hi = r.vec3(m, path, "emitterBoxMax")?;
-    out.domain = match (lo, hi) {
+    let reuse = r.boolean(m, path, "emitterReuseParticles")?.unwrap_or(false);
+    let domain = match (lo, hi) {
         (Some(lo), Some(hi)) => Some(Aabb::new(lo, hi)),
         (None, None) => None,
         _ => return Err((join(path, "emitterBoxMax"), "emitterBoxMin and emitterBoxMax go together".into())),
     };
+    match (domain, reuse) {
+        (Some(_), true) => {
+            out.domain = domain;
+            r.warnings.push(
+                "Materials[0].emitterReuseParticles: the particles outside emitterBoxMin/Max are removed ([domain]) \
+                 and the emitters emit new ones; the counts are SPlisHSPlasH's"
+                    .into(),
+            );
+        }
+        (Some(_), false) => r.warnings.push(
+            "Materials[0].emitterBoxMin/Max: without emitterReuseParticles the box removes nothing in SPlisHSPlasH; \
+             not mapped (no [domain])"
+                .into(),
+        ),
+        (None, _) => {}
+    }
     if let Some(extra) = r.number(m, path, "maxEmitterParticles")? {
         let initial: usize = blocks.iter().map(|b| lattice_counts(b, radius).iter().product::<usize>()).sum();
         out.max_particles = Some(initial + extra.max(0.0) as usize);
-    }
-    if r.boolean(m, path, "emitterReuseParticles")?.unwrap_or(false) {
-        r.warnings.push(
-            "Materials[0].emitterReuseParticles: Meniscus removes particles that leave the domain box \
-             (emitterBoxMin/Max) and emits new ones; the counts are the same"
-                .into(),
-        );
     }
     Ok(out)
 }
@@ -137,14 +148,14 @@ mod tests {
         assert_eq!(disc.shape, EmitterShape::Disc { radius: 0.175 });
         assert!((disc.direction - Vec3::NEG_X).length() < 1e-6, "{}", disc.direction);
         assert_eq!((disc.speed, disc.start, disc.end), (3.0, 2.0, 5.0));
-        assert_eq!(w.domain.map(|d| (d.min, d.max)), Some((Vec3::new(-2.0, -2.5, -2.0), Vec3::new(1.0, 4.0, 2.0))));
+        assert_eq!(w.domain, None, "without emitterReuseParticles the emitter box removes nothing");
+        assert!(scene.warnings.iter().any(|m| m.contains("emitterBoxMin/Max")), "{:?}", scene.warnings);
+        let reuse = SCENE.replace("\"emitterReuseParticles\": false", "\"emitterReuseParticles\": true");
+        let reused = parse_splishsplash_scene(&reuse, "e.json", "e", None).unwrap().world.domain;
+        assert_eq!(reused.map(|d| (d.min, d.max)), Some((Vec3::new(-2.0, -2.5, -2.0), Vec3::new(1.0, 4.0, 2.0))));
         // The block holds 35 × 4 × 20 lattice cells.
         assert_eq!(w.max_particles, 35 * 4 * 20 + 8000);
-        assert!(
-            scene.warnings.iter().all(|m| !m.contains("Emitters") && !m.contains("emitter")),
-            "{:?}",
-            scene.warnings
-        );
+        assert!(scene.warnings.iter().all(|m| !m.contains("Emitters")), "{:?}", scene.warnings);
         let again = parse_scene(&scene_to_native(&scene, "e").toml, "converted", "e", None).unwrap();
         assert_eq!(again.world, scene.world);
     }

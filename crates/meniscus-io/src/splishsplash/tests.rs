@@ -116,7 +116,8 @@ fn splishsplash_example_scenes_import_when_available() {
     );
     let emitter = crate::load_scene_file(&dir.join("Emitter.json")).unwrap();
     assert_eq!(emitter.world.emitters.len(), 2);
-    assert!(emitter.world.domain.is_some() && emitter.world.max_particles > 8000);
+    // emitterReuseParticles is false there: the emitter box removes nothing and is not mapped.
+    assert!(emitter.world.domain.is_none() && emitter.world.max_particles == 2800 + 8000);
     for scene in [dam, double, emitter] {
         let again = parse_scene(&scene_to_native(&scene, "x").toml, "converted", &scene.name, None).unwrap();
         assert_eq!(again.world, scene.world);
