@@ -291,3 +291,52 @@ fn missing_adapter_is_a_clear_error() {
     assert!(stdout.contains("NO-ADAPTER-ERROR: no GPU adapter found"), "{stdout}");
     assert!(stdout.contains("mesa-vulkan-drivers"), "the error should say what to install: {stdout}");
 }
+
+/// A jet filling the dam-break tank: each frame of the growing particle count is drawn whole, the instance
+/// buffer growing with it.
+#[test]
+fn frames_of_an_emitting_world_are_drawn_whole_as_the_count_grows() {
+    let Some(mut r) = renderer() else { return };
+    let first = dam_break_frame();
+    let container = first.container.expect("container");
+    let mut config = WorldConfig {
+        particle_radius: 0.0075,
+        gravity: Vec3::new(0.0, -9.81, 0.0),
+        container,
+        periodic: [false; 3],
+        fluid: FluidProperties { rest_density: 1000.0, viscosity: 1e-4 },
+        fluid_blocks: Vec::new(),
+        solver: SolverConfig::default(),
+        time_step: TimeStepParams::default(),
+        max_particles: 1_000_000,
+        emitters: Vec::new(),
+        outflows: Vec::new(),
+        domain: None,
+        solids: Vec::new(),
+    };
+    config.emitters.push(meniscus_sph::Emitter {
+        shape: meniscus_sph::EmitterShape::Disc { radius: 0.06 },
+        position: Vec3::new(0.1, 0.5, 0.12),
+        direction: Vec3::X,
+        speed: 1.5,
+        start: 0.0,
+        end: f32::INFINITY,
+    });
+    let mut world = World::new(config).unwrap();
+    let (settings, mut counts) = (particle_settings(), Vec::new());
+    for until in [0.01, 0.1, 0.3] {
+        while world.time() < until {
+            world.step().unwrap();
+        }
+        let frame = world.frame();
+        let camera = camera_for(&frame).matrices(W as f32 / H as f32);
+        // The renderer is shared by the tests: its buffer may already be larger than this frame needs.
+        let (held, needed) = (r.renderer.particle_buffer_bytes(), 16 * frame.len() as u64);
+        let stats = r.render_only(&SceneView { frame: &frame, surface: None, camera, settings: &settings }).unwrap();
+        assert_eq!(stats.particles as usize, frame.len());
+        assert!(r.renderer.particle_buffer_bytes() >= needed);
+        assert_eq!(stats.buffer_allocations > 0, needed > held, "{needed} B needed, {held} B held: {stats:?}");
+        counts.push(frame.len());
+    }
+    assert!(counts[0] < counts[1] && counts[1] < counts[2], "{counts:?}");
+}
