@@ -205,3 +205,23 @@ fn an_output_path_that_is_a_directory_gives_the_os_error_once() {
     assert_eq!(stderr.matches(os_error).count(), 1, "{stderr}");
     assert!(stderr.contains("taken.ply"), "the error names the path: {stderr}");
 }
+
+#[test]
+fn check_prints_the_emitters_and_outflows_and_run_reports_the_totals() {
+    let check = meniscus(&["check", "emitter"]);
+    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    let stdout = String::from_utf8_lossy(&check.stdout);
+    assert!(stdout.contains("emitters[0]: rectangle 0.1 × 0.06 m") && stdout.contains("750 particles/s"), "{stdout}");
+    assert!(stdout.contains("outflows[0]: removes the particles in"), "{stdout}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let run = meniscus(&["run", "emitter", "--out", out.to_str().unwrap(), "-q", "--until", "0.2", "--format", "ply"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    // 0.2 s of 750 particles/s in layers of 15: 11 layers (one at t = 0), nothing in the outflow box yet.
+    assert!(stdout.contains("particles: 165 emitted, 0 removed"), "{stdout}");
+    // A scene without emitters or outflows says nothing about them.
+    let scene = write_scene(dir.path(), "tiny.toml", TINY_SCENE);
+    let plain = meniscus(&["run", &scene, "--out", out.to_str().unwrap(), "-q", "--until", "0.02"]);
+    assert!(!String::from_utf8_lossy(&plain.stdout).contains("emitted"));
+}
