@@ -177,6 +177,12 @@ fn sample_checkpoints() -> Vec<Vec<u8>> {
         densities: frame.densities.clone(),
         pressures: frame.pressures.clone(),
         solver: vec![vec![1.0; 3]],
+        emission: meniscus_sph::EmissionState {
+            progress: vec![meniscus_sph::emitter::EmitterProgress { extruded: 0.25, layers: 13 }],
+            emitted_total: 195,
+            removed_total: 12,
+            full_warned: false,
+        },
     };
     let c = Checkpoint {
         scene_origin: "dam_break".into(),
