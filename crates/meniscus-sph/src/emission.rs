@@ -18,8 +18,11 @@ use crate::{Aabb, ConfigError, Real, TriangleMesh, Vec3, WorldConfig};
 use rayon::prelude::*;
 
 /// A new particle needs at least this many spacings (2r) to every existing fluid particle: one spacing, less
-/// 10 % for a layer ahead that gravity or the fluid in front has slowed a little (without that slack a jet
-/// against gravity loses every other layer).
+/// 10 % for a layer ahead that gravity or the fluid in front has slowed a little. Measured on a 0.1 m square
+/// jet pointing up (r = 0.01 m, 0.3 s): at 2 m/s 690 of the nominal 775 particles are emitted (400 with a
+/// clearance of 0.999 spacings), at 1 m/s 183 of 400 (160), at 0.5 m/s 50 of 212 (gravity stops each layer
+/// before it is a spacing away: such a jet only emits when the fluid in front falls away). Horizontal and
+/// downward jets emit their nominal flux (`tests/emitters.rs`).
 pub const CLEARANCE: Real = 0.9;
 
 /// The emission and removal bookkeeping of a world.
