@@ -21,8 +21,9 @@ use rayon::prelude::*;
 /// 10 % for a layer ahead that gravity or the fluid in front has slowed a little. Measured on a 0.1 m square
 /// jet pointing up (r = 0.01 m, 0.3 s): at 2 m/s 690 of the nominal 775 particles are emitted (400 with a
 /// clearance of 0.999 spacings), at 1 m/s 183 of 400 (160), at 0.5 m/s 50 of 212 (gravity stops each layer
-/// before it is a spacing away: such a jet only emits when the fluid in front falls away). Horizontal and
-/// downward jets emit their nominal flux (`tests/emitters.rs`).
+/// before it is a spacing away: such a jet only emits when the fluid in front falls away). A weightless jet
+/// emits its nominal flux (+2 %, the layers at both ends, `tests/emitters.rs`); the built-in `emitter` scene's
+/// 1 m/s horizontal jet 97 % of it (1832 of 1890 particles in 2.5 s).
 pub const CLEARANCE: Real = 0.9;
 
 /// The emission and removal bookkeeping of a world.
