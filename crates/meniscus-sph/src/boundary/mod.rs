@@ -6,10 +6,12 @@
 //! static grid for the fluid→boundary neighbour search.
 
 pub mod akinci2012;
+pub mod mesh_distance;
 pub mod morris;
 pub mod moving;
 pub mod primitives;
 pub mod sampling;
+pub mod volume_map;
 pub mod wall_lattice;
 pub mod wall_tables;
 
