@@ -5,8 +5,8 @@ use crate::builtin::{BUILTIN_SCENES, builtin_scene};
 use crate::scene_error::{SceneError, at_key, from_toml_error};
 use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::{
-    Aabb, ConfigError, DfsphParams, FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3,
-    WorldConfig,
+    Aabb, BoundaryModel, ConfigError, DfsphParams, FluidProperties, Muller2003Params, Real, SolverConfig,
+    TimeStepParams, Vec3, WorldConfig,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -94,7 +94,9 @@ struct SceneFile {
     simulation: SimulationSection,
     #[serde(default)]
     time_step: TimeStepSection,
-    container: BoxSection,
+    container: Option<BoxSection>,
+    #[serde(default)]
+    boundary: boundary::BoundarySection,
     fluid: FluidSection,
     #[serde(default)]
     solver: SolverSection,
@@ -241,6 +243,7 @@ impl DfsphSection {
             divergence_solve: self.divergence_solve.unwrap_or(d.divergence_solve),
             xsph: self.xsph.unwrap_or(d.xsph),
             boundary_viscosity: bvisc,
+            boundary: d.boundary,
         })
     }
 }
@@ -288,7 +291,9 @@ impl SceneFile {
                 "the scene needs at least one [[fluid.blocks]] table with min and max".into(),
             ));
         }
-        let container: Aabb = self.container.into();
+        let solids = solids::solids(&self.solids, path.as_deref())?;
+        let (container, walls) =
+            boundary::container(self.container.map(Aabb::from), &solids, 2.0 * sim.particle_radius)?;
         let probes = match &self.probes {
             Some(p) => p.probes(&container, self.solids.len())?,
             None => SceneProbes::default(),
@@ -296,14 +301,14 @@ impl SceneFile {
         let world = WorldConfig {
             particle_radius: sim.particle_radius,
             gravity: Vec3::from(sim.gravity),
-            container: self.container.into(),
+            container,
             periodic: sim.periodic,
             fluid: self.fluid_properties(),
             fluid_blocks: self.fluid.blocks.iter().map(|&b| b.into()).collect(),
-            solver: self.solver_config()?,
+            solver: self.solver_config(walls)?,
             time_step: self.time_step_params(),
             max_particles: sim.max_particles,
-            solids: solids::solids(&self.solids, path.as_deref())?,
+            solids,
         };
         Ok(Scene {
             name: name.to_string(),
@@ -336,16 +341,24 @@ impl SceneFile {
         }
     }
 
-    fn solver_config(&self) -> Result<SolverConfig, KeyedError> {
+    /// The solver; `container_walls` false when a solid seen from inside is the container.
+    fn solver_config(&self, container_walls: bool) -> Result<SolverConfig, KeyedError> {
         let nu = self.fluid_properties().viscosity;
+        let model = self.boundary.model(container_walls)?;
+        if self.solver.method == SolverMethod::Muller2003 && model != BoundaryModel::Particles {
+            return Err(("boundary.method".into(), "volume maps need solver.method = \"dfsph\"".into()));
+        }
         Ok(match self.solver.method {
             SolverMethod::Muller2003 => SolverConfig::Muller2003(match &self.solver.muller2003 {
                 Some(s) => s.params(nu)?,
                 None => Muller2003Params::default(),
             }),
-            SolverMethod::Dfsph => SolverConfig::Dfsph(match &self.solver.dfsph {
-                Some(s) => s.params(nu)?,
-                None => DfsphParams::default(),
+            SolverMethod::Dfsph => SolverConfig::Dfsph(DfsphParams {
+                boundary: model,
+                ..match &self.solver.dfsph {
+                    Some(s) => s.params(nu)?,
+                    None => DfsphParams::default(),
+                }
             }),
         })
     }
@@ -355,6 +368,7 @@ fn check_positive(key: &str, v: Real) -> Result<(), KeyedError> {
     if v.is_finite() && v > 0.0 { Ok(()) } else { Err((key.into(), format!("{v} is invalid: expected a number > 0"))) }
 }
 
+mod boundary;
 mod probes;
 mod solids;
 pub use probes::SceneProbes;

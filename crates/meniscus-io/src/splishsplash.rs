@@ -363,7 +363,7 @@ fn rigid_bodies(
         } else {
             SolidShape::Mesh(rigid_mesh(&geometry, scene_path).map_err(|m| (join(&path, "geometryFile"), m))?)
         };
-        solids.push(Solid { shape, transform, motion: SolidMotion::Static, no_slip: true });
+        solids.push(Solid { shape, transform, motion: SolidMotion::Static, no_slip: true, inside: false });
     }
     Ok((container.ok_or_else(missing)?, solids))
 }

@@ -24,6 +24,7 @@ fn config(with_boxes: bool) -> WorldConfig {
                 transform: Transform { translation: Vec3::new(x, 0.295, 0.2), ..Transform::default() },
                 motion: SolidMotion::Dynamic { density },
                 no_slip: true,
+                inside: false,
             })
             .collect()
     } else {

@@ -55,6 +55,7 @@ fn free_box_history(density: Real, y: Real, theta: Real, duration: Real) {
         },
         motion: SolidMotion::Dynamic { density },
         no_slip: true,
+        inside: false,
     });
     let mut world = World::new(config).unwrap();
     let mut next = 0.0;
@@ -88,6 +89,7 @@ fn floating_boxes_dense_box_history() {
             transform: Transform { translation: Vec3::new(x, 0.295, 0.2), ..Transform::default() },
             motion: SolidMotion::Dynamic { density },
             no_slip: true,
+            inside: false,
         });
     }
     let mut world = World::new(config).unwrap();

@@ -97,6 +97,37 @@ pub struct DfsphParams {
     /// Kinematic viscosity of the fluid against the solids (m²/s), a wall friction with the no-slip boundary
     /// velocities of Morris et al. 1997 (`boundary::morris`): the fluid's own ν is the no-slip wall, 0 free slip.
     pub boundary_viscosity: Real,
+    /// How the container walls and the static solids act on the fluid.
+    pub boundary: BoundaryModel,
+}
+
+/// The representation of the static boundary in DFSPH. Moving solids and rigid bodies are boundary particles
+/// either way.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum BoundaryModel {
+    /// Akinci et al. 2012 boundary particles (the container walls on their lattice, solids as shells).
+    #[default]
+    Particles,
+    /// Volume maps (Bender et al. 2019, [`crate::boundary::volume_map`]): the container box (seen from inside)
+    /// and every static solid as a signed distance and boundary volume on a sparse grid.
+    VolumeMaps(VolumeMapParams),
+}
+
+/// Parameters of the volume maps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VolumeMapParams {
+    /// Node spacing as a fraction of the kernel support h (dimensionless; 0.25 = h/4, two nodes per particle
+    /// diameter). Allowed 0.05 to 0.5.
+    pub spacing: Real,
+    /// The container box's faces are walls (false when the scene's container is a solid with `inside` set:
+    /// the box is then only the domain the particles must stay in).
+    pub container_walls: bool,
+}
+
+impl Default for VolumeMapParams {
+    fn default() -> Self {
+        Self { spacing: crate::boundary::volume_map::DEFAULT_SPACING_IN_SUPPORTS, container_walls: true }
+    }
 }
 
 impl Default for DfsphParams {
@@ -110,6 +141,7 @@ impl Default for DfsphParams {
             divergence_solve: true,
             xsph: 0.0,
             boundary_viscosity: 0.0,
+            boundary: BoundaryModel::Particles,
         }
     }
 }
@@ -224,10 +256,51 @@ impl WorldConfig {
                 "a static or kinematic solid: solver.method = \"muller2003\" has no rigid-body coupling; use \"dfsph\"",
             ));
         }
+        self.validate_boundary_model()?;
         match &self.solver {
             SolverConfig::Muller2003(p) => validate_muller(p),
             SolverConfig::Dfsph(p) => validate_dfsph(p),
         }
+    }
+
+    /// Solids seen from inside need volume maps, which need DFSPH and no periodic axis; an inside solid must be
+    /// static.
+    fn validate_boundary_model(&self) -> Result<(), ConfigError> {
+        let maps =
+            matches!(self.solver, SolverConfig::Dfsph(DfsphParams { boundary: BoundaryModel::VolumeMaps(_), .. }));
+        if let Some(i) = self.solids.iter().position(|s| s.inside) {
+            if !maps {
+                return Err(invalid(
+                    &format!("solids[{i}].inside"),
+                    true,
+                    "a solid seen from inside needs [boundary] method = \"volume_map\" (and solver.method = \"dfsph\")",
+                ));
+            }
+            if self.solids[i].is_moving() {
+                return Err(invalid(
+                    &format!("solids[{i}].inside"),
+                    true,
+                    "a static solid (a moving container is not supported)",
+                ));
+            }
+        }
+        if let SolverConfig::Dfsph(DfsphParams { boundary: BoundaryModel::VolumeMaps(m), .. }) = &self.solver {
+            if !(m.spacing.is_finite() && (0.05..=0.5).contains(&m.spacing)) {
+                return Err(invalid(
+                    "boundary.map_spacing",
+                    m.spacing,
+                    "a fraction of the kernel support from 0.05 to 0.5",
+                ));
+            }
+            if self.periodic.iter().any(|&a| a) {
+                return Err(invalid(
+                    "boundary.method",
+                    "volume_map",
+                    "\"particles\" with periodic axes (volume maps do not wrap)",
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The kernel support h (m) of the configured solver.

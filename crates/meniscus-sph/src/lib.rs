@@ -33,7 +33,10 @@ pub use glam::Vec3;
 pub use aabb::Aabb;
 pub use boundary::{Solid, SolidMotion, SolidShape, Transform, TriangleMesh};
 pub use compression::SimWarning;
-pub use config::{DfsphParams, FluidProperties, Muller2003Params, SolverConfig, TimeStepParams, WorldConfig};
+pub use config::{
+    BoundaryModel, DfsphParams, FluidProperties, Muller2003Params, SolverConfig, TimeStepParams, VolumeMapParams,
+    WorldConfig,
+};
 pub use error::{ConfigError, SimError};
 pub use frame::Frame;
 pub use probes::{ForceProbe, HeightProbe, PointProbe, ProbeSet, Probes, Readings};

@@ -1,6 +1,8 @@
 //! The [`World`]: particles, neighbour search and a solver, stepped together.
 
 use crate::boundary::sampling::{SamplingParams, fluid_to_keep};
+use crate::boundary::static_maps::{MapRequest, StaticMaps, map_context};
+use crate::boundary::volume_map::VolumeMap;
 use crate::boundary::{BoundaryParticles, MovingBoundary, SolidPose};
 use crate::compression::{self, CompressionWatch, SimWarning};
 use crate::error::{ConfigError, SimError};
@@ -13,7 +15,9 @@ use crate::solver::muller2003::solids::MullerSolids;
 use crate::solver::{Environment, FluidNeighbors, Solver, StepReport};
 use crate::state::{StateError, WorldState};
 use crate::stats::{ParticleScan, StepStats};
-use crate::{Frame, Real, Solid, SolverConfig, TriangleMesh, Vec3, WorldConfig};
+use crate::{
+    BoundaryModel, DfsphParams, Frame, Real, Solid, SolverConfig, TriangleMesh, Vec3, VolumeMapParams, WorldConfig,
+};
 use rayon::prelude::*;
 
 /// A fluid simulation: build it from a [`WorldConfig`], call [`World::step`], read [`World::frame`].
@@ -49,6 +53,24 @@ struct ReorderBuffers {
 impl World {
     /// Validates `config`, fills the fluid blocks and sets up the solver.
     pub fn new(config: WorldConfig) -> Result<Self, ConfigError> {
+        Self::with_maps(config, None)
+    }
+
+    /// The volume maps a world of `config` would build, with the node spacing (m): `None` unless its boundary
+    /// model is [`BoundaryModel::VolumeMaps`]. Build them with [`StaticMaps::build`] (or read them from a cache)
+    /// and pass them to [`World::with_maps`].
+    pub fn map_requests(config: &WorldConfig) -> Option<(Vec<MapRequest>, Real)> {
+        let SolverConfig::Dfsph(DfsphParams { boundary: BoundaryModel::VolumeMaps(m), .. }) = config.solver else {
+            return None;
+        };
+        let r = config.particle_radius;
+        let fixed: Vec<Solid> = config.solids.iter().filter(|s| !s.is_moving()).cloned().collect();
+        let container = m.container_walls.then_some(&config.container);
+        Some((StaticMaps::requests(container, &fixed, r), m.spacing * 4.0 * r))
+    }
+
+    /// [`World::new`] with the volume maps given (in [`World::map_requests`] order) instead of built.
+    pub fn with_maps(config: WorldConfig, maps: Option<Vec<VolumeMap>>) -> Result<Self, ConfigError> {
         config.validate()?;
         let radius = config.particle_radius;
         let mut positions = initial_positions(&config)?;
@@ -71,11 +93,10 @@ impl World {
                 Box::new(solver.with_solids(solids))
             }
             SolverConfig::Dfsph(p) => {
-                let everything = build_boundary(&config, &config.solids);
-                trim_fluid(&mut positions, &everything, radius)?;
-                let fixed: Vec<Solid> = config.solids.iter().filter(|s| !s.is_moving()).cloned().collect();
-                let boundary =
-                    if fixed.len() == config.solids.len() { everything } else { build_boundary(&config, &fixed) };
+                let boundary = match p.boundary {
+                    BoundaryModel::Particles => particle_boundary(&config, &mut positions)?,
+                    BoundaryModel::VolumeMaps(m) => map_boundary(&config, m, maps, &mut positions)?,
+                };
                 let moving = MovingBoundary::build(
                     &config.solids,
                     config.container,
@@ -395,6 +416,49 @@ impl World {
         self.particles.permute_with(&buffers.perm, &mut buffers.scratch);
         self.solver.permute(&buffers.perm);
     }
+}
+
+/// The static boundary as particles (container walls and static solids), after trimming the fluid against
+/// every solid.
+fn particle_boundary(config: &WorldConfig, positions: &mut Vec<Vec3>) -> Result<BoundaryParticles, ConfigError> {
+    let everything = build_boundary(config, &config.solids);
+    trim_fluid(positions, &everything, config.particle_radius)?;
+    let fixed: Vec<Solid> = config.solids.iter().filter(|s| !s.is_moving()).cloned().collect();
+    Ok(if fixed.len() == config.solids.len() { everything } else { build_boundary(config, &fixed) })
+}
+
+/// The static boundary as volume maps (the container box, if it has walls, and the static solids), built here
+/// or given as `prebuilt` (in [`StaticMaps::requests`] order, e.g. from a cache); the fluid is trimmed to at
+/// least r·(1 − 10⁻³) from every map's surface and, like the particle boundary, against the moving solids.
+fn map_boundary(
+    config: &WorldConfig,
+    params: VolumeMapParams,
+    prebuilt: Option<Vec<VolumeMap>>,
+    positions: &mut Vec<Vec3>,
+) -> Result<BoundaryParticles, ConfigError> {
+    let r = config.particle_radius;
+    let fixed: Vec<Solid> = config.solids.iter().filter(|s| !s.is_moving()).cloned().collect();
+    let container = params.container_walls.then_some(&config.container);
+    let requests = StaticMaps::requests(container, &fixed, r);
+    let maps = match prebuilt {
+        Some(maps) => maps,
+        None => StaticMaps::build(&requests, &map_context(r), params.spacing * 4.0 * r)?,
+    };
+    let maps = StaticMaps::new(&requests, maps, config.fluid.rest_density);
+    let moving: Vec<Solid> = config.solids.iter().filter(|s| s.is_moving()).cloned().collect();
+    let kernel = CubicSpline::new(4.0 * r);
+    let sampling = SamplingParams::for_radius(r);
+    if !moving.is_empty() {
+        let beads = BoundaryParticles::build(None, &moving, &sampling, &kernel, config.fluid.rest_density);
+        trim_fluid(positions, &beads, r)?;
+    }
+    positions.retain(|&x| maps.distance(x) >= 0.999 * r);
+    if positions.is_empty() {
+        return Err(ConfigError::NoParticles("every fluid particle lies inside a solid or against a wall".into()));
+    }
+    let meshes = fixed.iter().map(|s| s.world_mesh(sampling.spacing)).collect();
+    let empty = BoundaryParticles::from_positions(Vec::new(), Vec::new(), &kernel, config.fluid.rest_density);
+    Ok(empty.with_maps(maps, meshes))
 }
 
 /// Boundary particles of the container walls and `solids` (Akinci 2012), for the DFSPH kernel.

@@ -19,6 +19,7 @@ fn solid(half: Vec3, at: Vec3, motion: SolidMotion) -> Solid {
         transform: Transform { translation: at, ..Transform::default() },
         motion,
         no_slip: true,
+        inside: false,
     }
 }
 

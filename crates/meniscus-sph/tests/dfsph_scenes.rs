@@ -62,6 +62,7 @@ fn the_boundary_holds_the_fluid_in_built_in_like_scenes() {
                 },
                 motion: SolidMotion::Static,
                 no_slip: true,
+                inside: false,
             });
             c
         }),
@@ -87,6 +88,7 @@ fn a_thin_plate_stops_a_fast_jet() {
         transform: Transform { translation: Vec3::new(plate_x, 0.15, 0.05), ..Transform::default() },
         motion: SolidMotion::Static,
         no_slip: true,
+        inside: false,
     });
     let mut world = World::new(config).unwrap();
     for v in &mut world.particles_mut().velocities {
@@ -172,6 +174,7 @@ fn fluid_inside_or_against_a_solid_is_trimmed() {
         transform: Transform { translation: Vec3::new(0.2, 0.1, 0.2), ..Transform::default() },
         motion: SolidMotion::Static,
         no_slip: true,
+        inside: false,
     });
     let world = World::new(config).unwrap();
     let boundary = world.boundary_positions().unwrap();

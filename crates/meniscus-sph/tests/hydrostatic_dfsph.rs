@@ -26,7 +26,7 @@ use common::{Series, dfsph_config, plot};
 use meniscus_sph::kernels::CubicSpline;
 use meniscus_sph::neighbors::UniformGrid;
 use meniscus_sph::particles::FluidParticles;
-use meniscus_sph::{Aabb, Real, Vec3, World};
+use meniscus_sph::{Aabb, BoundaryModel, Real, Vec3, VolumeMapParams, World};
 use plotters::style::{BLACK, BLUE, GREEN, RED};
 
 /// Probe points per horizontal axis on each level.
@@ -46,6 +46,17 @@ fn interpolated_pressure(q: Vec3, p: &FluidParticles, grid: &UniformGrid, kernel
 
 #[test]
 fn hydrostatic_pressure_matches_rho_g_depth() {
+    hydrostatic_tank(BoundaryModel::Particles, "hydrostatic_dfsph.png");
+}
+
+/// The same tank with its walls as one volume map (Bender et al. 2019) instead of boundary particles, held to
+/// the same bounds.
+#[test]
+fn hydrostatic_pressure_matches_rho_g_depth_with_volume_maps() {
+    hydrostatic_tank(BoundaryModel::VolumeMaps(VolumeMapParams::default()), "hydrostatic_dfsph_volume_map.png");
+}
+
+fn hydrostatic_tank(model: BoundaryModel, png: &str) {
     let r: Real = 0.005;
     let (w, depth, height, thick) = (0.2, 0.2, 0.3, 0.2);
     let container = Aabb::new(Vec3::ZERO, Vec3::new(w, height, thick));
@@ -59,6 +70,7 @@ fn hydrostatic_pressure_matches_rho_g_depth() {
     if let meniscus_sph::SolverConfig::Dfsph(p) = &mut config.solver {
         p.max_density_error = tolerance;
         p.max_divergence_error = tolerance;
+        p.boundary = model;
     }
     let rho0 = config.fluid.rest_density as f64;
     let rho_g = rho0 * config.gravity.length() as f64;
@@ -144,7 +156,7 @@ fn hydrostatic_pressure_matches_rho_g_depth() {
     let raw_worst = raw.iter().filter(|&&(d, _)| away(d)).map(|&(d, p)| rel(d, p).abs()).fold(0.0, f64::max);
     let line = [(d0, 0.0), (depth as f64, rho_g * (depth as f64 - d0))];
     let png = plot(
-        "hydrostatic_dfsph.png",
+        png,
         "DFSPH hydrostatic tank: pressure vs depth",
         "depth d below the volume-equivalent surface (m)",
         "pressure (Pa)",
@@ -156,7 +168,7 @@ fn hydrostatic_pressure_matches_rho_g_depth() {
         ],
     );
     println!(
-        "hydrostatic: {} probe levels asserted, worst error vs ρ₀g(d − d₀) {:.3} % (per-particle layer means {:.3} %), \
+        "hydrostatic ({model:?}): {} probe levels asserted, worst error vs ρ₀g(d − d₀) {:.3} % (per-particle layer means {:.3} %), \
          dp/dd / ρ₀g = {slope:.4}, d₀ = {:.2} r, max avg compression {:.4} %, final predicted {:.4} %, \
          max speed {max_speed:.2e} m/s, mean speed {mean_speed:.2e} m/s, plot {}",
         used.len(),

@@ -23,6 +23,7 @@ fn box_solid(centre: Vec3, half: Vec3, motion: SolidMotion, no_slip: bool) -> So
         transform: meniscus_sph::Transform { translation: centre, ..Default::default() },
         motion,
         no_slip,
+        inside: false,
     }
 }
 

@@ -61,6 +61,7 @@ fn slab(y0: Real, y1: Real, extent: Vec3, motion: SolidMotion) -> Solid {
         },
         motion,
         no_slip: true,
+        inside: false,
     }
 }
 

@@ -120,6 +120,7 @@ fn a_force_sensor_reads_the_buoyancy_of_a_suspended_static_box() {
         transform: Transform { translation: Vec3::new(0.15, 0.1, 0.1), ..Transform::default() },
         motion: SolidMotion::Static,
         no_slip: false,
+        inside: false,
     });
     let set = ProbeSet { forces: vec![ForceProbe { name: "box".into(), solid: 0 }], ..ProbeSet::default() };
     let (mean, _) = run(config, set, floor);

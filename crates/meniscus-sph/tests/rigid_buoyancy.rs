@@ -98,6 +98,7 @@ fn drop_box(setup: Setup, density: Real, duration: Real) -> (World, Series2, Ser
         },
         motion: SolidMotion::Dynamic { density },
         no_slip: true,
+        inside: false,
     });
     let mut world = World::new(config).unwrap();
     let (mut bottom, mut level, mut tilt) = (Vec::new(), Vec::new(), Vec::new());
@@ -244,6 +245,7 @@ fn held_box_feels_the_hydrostatic_force() {
             transform: Transform { translation: c, ..Transform::default() },
             motion: SolidMotion::Kinematic(Motion::ConstantVelocity { velocity: Vec3::ZERO, until: None }),
             no_slip: true,
+            inside: false,
         });
         let mut world = World::new(config).unwrap();
         let (mut force, mut level, mut n) = (0.0f64, 0.0f64, 0.0f64);

@@ -55,6 +55,7 @@ fn piston_pushes_water_without_leaking_and_conserves_volume() {
             interpolation: Interpolation::Linear,
         }),
         no_slip: false,
+        inside: false,
     });
     let mut world = World::new(config).unwrap();
     let mut h0 = surface_level(&world, 0.0);
@@ -123,6 +124,7 @@ fn dropped_box_world(friction: Real) -> (World, Vec3) {
         transform: Transform { translation: Vec3::new(0.2, DEPTH + 0.1 + half.y, 0.2), ..Transform::default() },
         motion: SolidMotion::Dynamic { density: 800.0 },
         no_slip: true,
+        inside: false,
     });
     (World::new(config).unwrap(), half)
 }
@@ -297,6 +299,7 @@ fn no_slip_plate_feels_the_friction_of_the_water() {
             },
             motion: SolidMotion::Dynamic { density: 500.0 },
             no_slip,
+            inside: false,
         });
         let mut world = World::new(config).unwrap();
         // Launch the body: its state is the last solver array, 13 numbers (velocity at 7..10).

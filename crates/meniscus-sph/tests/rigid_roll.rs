@@ -63,6 +63,7 @@ fn tilted_held_box_feels_the_righting_moment() {
         },
         motion: SolidMotion::Kinematic(Motion::ConstantVelocity { velocity: Vec3::ZERO, until: None }),
         no_slip: true,
+        inside: false,
     });
     let mut world = World::new(config).unwrap();
     let q = Quat::from_rotation_z(theta.to_radians());

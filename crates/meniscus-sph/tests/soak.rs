@@ -124,6 +124,7 @@ fn long_muller2003_run_with_solids_allocates_nothing_per_step_and_stays_bounded(
         transform: Transform { translation: centre, ..Transform::default() },
         motion,
         no_slip: true,
+        inside: false,
     };
     let sink = Motion::ConstantVelocity { velocity: Vec3::new(0.0, -0.05, 0.0), until: Some(1.0) };
     let solids = vec![

@@ -28,6 +28,7 @@ fn initial_meshes_moved_by_frame_poses_are_the_current_solid_meshes() {
             transform: placed(0.5),
             motion: SolidMotion::Static,
             no_slip: true,
+            inside: false,
         },
         Solid {
             shape: SolidShape::Sphere { radius: 0.05 },
@@ -38,12 +39,14 @@ fn initial_meshes_moved_by_frame_poses_are_the_current_solid_meshes() {
                 rate: 2.0,
             }),
             no_slip: false,
+            inside: false,
         },
         Solid {
             shape: SolidShape::Box { half_extents: boxed },
             transform: placed(0.3),
             motion: SolidMotion::Dynamic { density: 500.0 },
             no_slip: false,
+            inside: false,
         },
     ];
     let mut world = World::new(config.clone()).unwrap();

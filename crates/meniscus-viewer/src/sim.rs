@@ -333,6 +333,7 @@ mod tests {
             transform: Transform { translation: Vec3::new(x, 0.3, 0.25), ..Transform::default() },
             motion,
             no_slip: false,
+            inside: false,
         };
         let slide = Motion::ConstantVelocity { velocity: Vec3::new(-0.5, 0.0, 0.0), until: None };
         config.solids = vec![solid(0.4, SolidMotion::Static), solid(0.3, SolidMotion::Kinematic(slide))];

@@ -54,6 +54,7 @@ fn small_dam() -> WorldConfig {
             transform: Transform { translation: Vec3::new(0.65, 0.08, 0.1), ..Transform::default() },
             motion: SolidMotion::Static,
             no_slip: true,
+            inside: false,
         }],
     }
 }

@@ -42,6 +42,9 @@ pub(super) struct SolidSection {
     /// `"no_slip"` (default) or `"free_slip"`.
     #[serde(default)]
     boundary: SlipName,
+    /// The solid is everything outside the mesh: a container seen from inside (needs volume maps).
+    #[serde(default)]
+    inside: bool,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
@@ -195,7 +198,7 @@ impl SolidSection {
             (Some(m), false, None) => SolidMotion::Kinematic(m.motion()),
             (None, false, None) => SolidMotion::Static,
         };
-        Ok(Solid { shape, transform, motion, no_slip: self.boundary == SlipName::NoSlip })
+        Ok(Solid { shape, transform, motion, no_slip: self.boundary == SlipName::NoSlip, inside: self.inside })
     }
 }
 

@@ -9,6 +9,7 @@
 //! Static geometry: positions, volumes and the search grid are computed once, when the world is built.
 
 use super::sampling::{SamplingParams, solid_shell_with_frames};
+use super::static_maps::StaticMaps;
 use super::wall_lattice::WallLattice;
 use super::wall_tables::{FRICTION_EPS, WallRegion, WallSums, WallTables};
 use super::{Solid, TriangleMesh};
@@ -37,6 +38,8 @@ pub struct BoundaryParticles {
     /// Fast neighbour queries: the container walls as their lattice, and a grid of the other particles
     /// (see [`Self::for_each_within`]).
     queries: Queries,
+    /// The static solids (and container walls) given as volume maps instead of particles.
+    maps: StaticMaps,
 }
 
 /// The container's wall particles as a [`WallLattice`] (with their ψ), the remaining particles in their own grid.
@@ -146,7 +149,7 @@ impl BoundaryParticles {
         let solid_boxes: Vec<Aabb> = meshes.iter().filter_map(|m| Aabb::from_points(&m.vertices)).collect();
         // The other static particles (only from `build`) are the solids' shells, inside their meshes' boxes.
         queries.tables = queries.walls.as_ref().and_then(|w| WallTables::build(w, kernel, &solid_boxes));
-        Self { positions, volumes, psi, frames, grid, meshes, queries }
+        Self { positions, volumes, psi, frames, grid, meshes, queries, maps: StaticMaps::default() }
     }
 
     /// Calls `f(ψᵦ, xᵦ)` for every boundary particle within `radius` (m) of `p`, in a fixed order: the same
@@ -183,6 +186,7 @@ impl BoundaryParticles {
         if !q.others_psi.is_empty() {
             q.others.for_each_within(p, h, |b, xb| add(q.others_psi[b as usize], xb));
         }
+        self.maps.add_density_sums(p, &mut sums);
         sums
     }
 
@@ -208,7 +212,22 @@ impl BoundaryParticles {
         if !q.others_psi.is_empty() {
             q.others.for_each_within(p, h, |b, xb| add(q.others_psi[b as usize], xb, q.others_frames[b as usize]));
         }
+        if !self.maps.is_empty() {
+            sum += self.maps.friction_sum(p, v);
+        }
         sum
+    }
+
+    /// The same boundary with the volume maps `maps` added (their solids must not also be particles here).
+    pub fn with_maps(mut self, maps: StaticMaps, meshes: Vec<TriangleMesh>) -> Self {
+        self.maps = maps;
+        self.meshes = meshes;
+        self
+    }
+
+    /// The volume maps of the static boundary (empty with boundary particles).
+    pub fn maps(&self) -> &StaticMaps {
+        &self.maps
     }
 
     /// How the container walls' sums at `p` (m) are found for a kernel of support `h` (m): none near, a face or
@@ -382,6 +401,7 @@ mod tests {
             transform: crate::boundary::Transform { translation: Vec3::new(0.2, -0.01, 0.2), ..Default::default() },
             motion: crate::boundary::SolidMotion::Static,
             no_slip: false,
+            inside: false,
         };
         let b = BoundaryParticles::build(Some(&container), &[slab], &SamplingParams::for_radius(r), &kernel, rho0);
         // Every particle outside the container is a wall particle (each of those lies beyond a face).
@@ -404,6 +424,7 @@ mod tests {
             transform: Transform { translation: Vec3::new(x, 0.03, z), ..Transform::default() },
             motion: SolidMotion::Static,
             no_slip: true,
+            inside: false,
         }
     }
 

@@ -14,16 +14,22 @@ use std::collections::HashMap;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
     /// Edges used by only one triangle: the mesh has holes.
-    #[error("the mesh is open: {0} edges belong to one triangle only (close the holes, e.g. in Blender: Select > All by Trait > Non Manifold, then fill)")]
+    #[error(
+        "the mesh is open: {0} edges belong to one triangle only (close the holes, e.g. in Blender: Select > All by Trait > Non Manifold, then fill)"
+    )]
     Open(usize),
     /// Edges used by three or more triangles.
     #[error("the mesh is not a manifold: {0} edges are shared by three or more triangles")]
     NonManifold(usize),
     /// Neighbouring triangles wound in opposite senses.
-    #[error("the mesh's triangles are not consistently wound: {0} edges are traversed twice in the same direction (recalculate the normals)")]
+    #[error(
+        "the mesh's triangles are not consistently wound: {0} edges are traversed twice in the same direction (recalculate the normals)"
+    )]
     InconsistentWinding(usize),
     /// Counter-clockwise seen from inside: the enclosed volume comes out negative.
-    #[error("the mesh's normals point inwards (enclosed volume {0:.3e} m³ < 0): flip the normals, or set inside = true if the fluid is meant to be inside it")]
+    #[error(
+        "the mesh's normals point inwards (enclosed volume {0:.3e} m³ < 0): flip the normals, or set inside = true if the fluid is meant to be inside it"
+    )]
     Inverted(Real),
     /// Nothing left after dropping degenerate triangles.
     #[error("the mesh has no triangle of non-zero area")]
@@ -64,17 +70,23 @@ impl ClosedMesh {
         }
         check_edges(&tris)?;
         let corners = |t: &[u32; 3]| t.map(|i| vertices[i as usize]);
-        let volume: Real = tris.iter().map(|t| {
-            let [a, b, c] = corners(t);
-            a.dot(b.cross(c)) / 6.0
-        }).sum();
+        let volume: Real = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = corners(t);
+                a.dot(b.cross(c)) / 6.0
+            })
+            .sum();
         if volume < 0.0 {
             return Err(MeshError::Inverted(volume));
         }
-        let face: Vec<Vec3> = tris.iter().map(|t| {
-            let [a, b, c] = corners(t);
-            (b - a).cross(c - a).normalize_or_zero()
-        }).collect();
+        let face: Vec<Vec3> = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = corners(t);
+                (b - a).cross(c - a).normalize_or_zero()
+            })
+            .collect();
         let mut vertex_n = vec![Vec3::ZERO; vertices.len()];
         let mut edge_n: HashMap<(u32, u32), Vec3> = HashMap::new();
         for (t, n) in tris.iter().zip(&face) {
@@ -119,9 +131,10 @@ fn edge_key(a: u32, b: u32) -> (u32, u32) {
 
 /// Merges vertices within 1e-6 of the mesh's bounding-box diagonal and drops triangles that lose a corner.
 fn weld(mesh: &TriangleMesh) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let (lo, hi) = mesh.vertices.iter().fold((Vec3::splat(Real::MAX), Vec3::splat(Real::MIN)), |(lo, hi), &v| {
-        (lo.min(v), hi.max(v))
-    });
+    let (lo, hi) = mesh
+        .vertices
+        .iter()
+        .fold((Vec3::splat(Real::MAX), Vec3::splat(Real::MIN)), |(lo, hi), &v| (lo.min(v), hi.max(v)));
     let tolerance = ((hi - lo).length() * 1e-6).max(Real::MIN_POSITIVE);
     let mut index: HashMap<[i64; 3], u32> = HashMap::new();
     let mut vertices = Vec::new();

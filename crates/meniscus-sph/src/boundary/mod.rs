@@ -11,6 +11,7 @@ pub mod morris;
 pub mod moving;
 pub mod primitives;
 pub mod sampling;
+pub mod static_maps;
 pub mod volume_map;
 pub mod wall_lattice;
 pub mod wall_tables;
@@ -189,6 +190,9 @@ pub struct Solid {
     /// coefficient `solver.dfsph.boundary_viscosity` (m²/s). Free slip (false): no friction against this solid.
     /// Static solids always use `boundary_viscosity` (as before).
     pub no_slip: bool,
+    /// The solid is everything outside the mesh: a container seen from inside (a bowl, a pipe, a tank with a
+    /// sloping floor; SPlisHSPlasH's `mapInvert`). Needs volume maps and a static solid.
+    pub inside: bool,
 }
 
 impl Solid {
@@ -318,6 +322,7 @@ mod tests {
             },
             motion: SolidMotion::Static,
             no_slip: true,
+            inside: false,
         };
         let m = solid.world_mesh(0.05);
         assert!(m.contains(Vec3::new(1.0, 0.0, 0.0)));
@@ -334,6 +339,7 @@ mod tests {
             transform: Transform::default(),
             motion: SolidMotion::Static,
             no_slip: true,
+            inside: false,
         };
         let err = solid.validate("solids[2]").unwrap_err().to_string();
         assert!(err.contains("solids[2].radius"), "{err}");

@@ -359,6 +359,7 @@ mod tests {
             transform: Transform { translation: Vec3::new(0.5, 0.5, 0.5), ..Transform::default() },
             motion,
             no_slip: true,
+            inside: false,
         };
         let r = 0.01;
         let domain = Aabb::new(Vec3::ZERO, Vec3::ONE);

@@ -120,7 +120,12 @@ impl VolumeMap {
             Some(FLUID) => return None,
             Some(_) => {
                 let wall = self.profiles.lattice(-self.support);
-                return Some(MapSample { volume: wall.volume, distance: -g.far, count: wall.count, ..MapSample::default() });
+                return Some(MapSample {
+                    volume: wall.volume,
+                    distance: -g.far,
+                    count: wall.count,
+                    ..MapSample::default()
+                });
             }
             None => {}
         }
@@ -308,7 +313,10 @@ fn normal_and_tangential(t: &[Real; 6], normal: Vec3) -> [Real; 2] {
         return [trace / 3.0; 2];
     }
     let n = normal;
-    let nn = n.x * n.x * t[0] + n.y * n.y * t[1] + n.z * n.z * t[2] + 2.0 * (n.x * n.y * t[3] + n.x * n.z * t[4] + n.y * n.z * t[5]);
+    let nn = n.x * n.x * t[0]
+        + n.y * n.y * t[1]
+        + n.z * n.z * t[2]
+        + 2.0 * (n.x * n.y * t[3] + n.x * n.z * t[4] + n.y * n.z * t[5]);
     [nn, 0.5 * (trace - nn)]
 }
 

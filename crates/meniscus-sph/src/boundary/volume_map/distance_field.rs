@@ -12,11 +12,8 @@ use rayon::prelude::*;
 /// (m) of a block, constant blocks elsewhere.
 pub(crate) fn fill_signed_distance(grid: &mut SparseGrid, mesh: &ClosedMesh, band: Real) {
     let per_block = triangles_per_block(grid, mesh, band);
-    let boxes: Vec<(Vec3, Vec3)> = mesh
-        .triangles
-        .iter()
-        .map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2])))
-        .collect();
+    let boxes: Vec<(Vec3, Vec3)> =
+        mesh.triangles.iter().map(|t| (t[0].min(t[1]).min(t[2]), t[0].max(t[1]).max(t[2]))).collect();
     let g = &*grid;
     let computed: Vec<(usize, Vec<Node>)> = per_block
         .par_iter()
@@ -32,9 +29,8 @@ pub(crate) fn fill_signed_distance(grid: &mut SparseGrid, mesh: &ClosedMesh, ban
 /// For each block some triangle comes within `band` of (its bounding box, expanded), the triangles that do.
 fn triangles_per_block(grid: &SparseGrid, mesh: &ClosedMesh, band: Real) -> Vec<(usize, Vec<u32>)> {
     let span = (BLOCK as Real) * grid.spacing;
-    let block_of = |x: Real, a: usize| {
-        (((x - grid.origin[a]) / span).floor().max(0.0) as usize).min(grid.blocks[a] - 1)
-    };
+    let block_of =
+        |x: Real, a: usize| (((x - grid.origin[a]) / span).floor().max(0.0) as usize).min(grid.blocks[a] - 1);
     let mut pairs: Vec<(usize, u32)> = mesh
         .triangles
         .par_iter()
@@ -124,7 +120,8 @@ fn spread_signs(grid: &mut SparseGrid, stored: &[usize], band: Real) {
     let mut forward = true;
     loop {
         let mut changed = false;
-        let order: Vec<usize> = if forward { (0..grid.table.len()).collect() } else { (0..grid.table.len()).rev().collect() };
+        let order: Vec<usize> =
+            if forward { (0..grid.table.len()).collect() } else { (0..grid.table.len()).rev().collect() };
         for index in order {
             changed |= if block_side[index] == 2 {
                 settle_nodes(grid, &block_side, index, band, forward)

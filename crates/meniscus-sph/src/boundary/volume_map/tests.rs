@@ -112,8 +112,12 @@ fn a_lattice_resting_on_a_map_floor_reads_rest_density() {
             .sum();
         let sample = map.sample(x).unwrap_or_default();
         let continuum = plane_volume(&kernel, x.y);
-        eprintln!("layer {layer}: fluid {fluid:.4} + map {:.4} = {:.4} ρ₀ (continuum wall: {:.4})", sample.volume,
-            fluid + sample.volume, fluid + continuum);
+        eprintln!(
+            "layer {layer}: fluid {fluid:.4} + map {:.4} = {:.4} ρ₀ (continuum wall: {:.4})",
+            sample.volume,
+            fluid + sample.volume,
+            fluid + continuum
+        );
         assert!((fluid + sample.volume - 1.0).abs() < 0.005, "layer {layer}: {}", fluid + sample.volume);
     }
 }
@@ -147,7 +151,10 @@ fn friction_integrals_match_the_continuum_and_flat_faces_the_lattice_wall() {
         let sample = map.sample(p).unwrap();
         let got = map.friction(p, v, &sample);
         let flat = map.profiles.lattice(d).friction[1] * v;
-        assert!((got - flat).length() < 0.02 * (map.profiles.lattice(R).friction[1] * v).length(), "at {d}: map {got}, lattice wall {flat}");
+        assert!(
+            (got - flat).length() < 0.02 * (map.profiles.lattice(R).friction[1] * v).length(),
+            "at {d}: map {got}, lattice wall {flat}"
+        );
         let beads = particles.friction_sum(Vec3::new(1.0, d, 1.0), v, &kernel);
         eprintln!("friction at d = {:.0} r: map {got}, continuum {want}, wall particles {beads}", d / R);
     }
@@ -161,7 +168,8 @@ fn continuum_friction(kernel: &CubicSpline, d: Real, v: Vec3) -> Vec3 {
     for i in 0..n {
         for j in 0..n {
             for k in 0..n / 2 {
-                let y = Vec3::new(-H + (i as Real + 0.5) * step, -(k as Real + 0.5) * step, -H + (j as Real + 0.5) * step);
+                let y =
+                    Vec3::new(-H + (i as Real + 0.5) * step, -(k as Real + 0.5) * step, -H + (j as Real + 0.5) * step);
                 let x = Vec3::new(0.0, d, 0.0) - y;
                 let beta = (1.0 + -y.y / d).min(crate::boundary::morris::BETA_MAX);
                 sum += beta * v.dot(x) / (x.length_squared() + eps) * kernel.grad(x) * step.powi(3);
@@ -170,4 +178,3 @@ fn continuum_friction(kernel: &CubicSpline, d: Real, v: Vec3) -> Vec3 {
     }
     sum
 }
-

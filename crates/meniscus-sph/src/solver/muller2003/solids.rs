@@ -210,6 +210,7 @@ mod tests {
             transform: Transform { translation: Vec3::new(0.3, 0.2, 0.2), ..Transform::default() },
             motion: SolidMotion::Static,
             no_slip: true,
+            inside: false,
         };
         let domain = Aabb::new(Vec3::ZERO, Vec3::splat(0.4));
         let solids = MullerSolids::build(std::slice::from_ref(&solid), domain, r, h, rho0).unwrap();
