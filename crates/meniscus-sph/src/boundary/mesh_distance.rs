@@ -31,6 +31,16 @@ pub enum MeshError {
         "the mesh's normals point inwards (enclosed volume {0:.3e} m³ < 0): flip the normals, or set inside = true if the fluid is meant to be inside it"
     )]
     Inverted(Real),
+    /// The map's grid does not resolve the solid: parts thinner than about two node spacings vanish from it.
+    #[error(
+        "the volume map's nodes ({spacing:.2e} m apart) hold only {share:.0} % of the solid's volume: it has parts thinner than about two node spacings. Lower [boundary] map_spacing (a fraction of the kernel support), make the part thicker, or use [boundary] method = \"particles\""
+    )]
+    TooThin {
+        /// Node spacing (m).
+        spacing: Real,
+        /// The grid's share of the mesh's volume (%).
+        share: Real,
+    },
     /// Nothing left after dropping degenerate triangles.
     #[error("the mesh has no triangle of non-zero area")]
     Empty,
@@ -43,6 +53,8 @@ pub(crate) struct ClosedMesh {
     pub(crate) triangles: Vec<[Vec3; 3]>,
     /// Per triangle: the pseudonormals of its face, its edges (ab, bc, ca) and its corners (a, b, c).
     normals: Vec<Pseudonormals>,
+    /// Enclosed volume (m³).
+    pub(crate) volume: Real,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -107,7 +119,7 @@ impl ClosedMesh {
                 corners: t.map(|i| vertex_n[i as usize]),
             })
             .collect();
-        Ok(Self { triangles: tris.iter().map(corners).collect(), normals })
+        Ok(Self { triangles: tris.iter().map(corners).collect(), normals, volume })
     }
 
     /// Squared distance (m²) from `p` to triangle `t` and the sign of `p`'s side of the mesh (+1 outside).

@@ -115,6 +115,16 @@ impl StaticMaps {
         }
     }
 
+    /// Calls `f(sample)` for every map (the container's included) near `p` (m).
+    #[inline]
+    pub(crate) fn for_each_sample(&self, p: Vec3, mut f: impl FnMut(&MapSample)) {
+        for map in &self.maps {
+            if let Some(s) = map.sample(p) {
+                f(&s);
+            }
+        }
+    }
+
     /// The smallest signed distance (m) from any map's surface at `p`, positive in the fluid (`Real::MAX` with
     /// no map).
     pub fn distance(&self, p: Vec3) -> Real {

@@ -102,6 +102,7 @@ impl VolumeMap {
         let margin = Vec3::splat(band + 3.0 * spacing);
         let mut grid = SparseGrid::covering(lo - margin, hi + margin, spacing, band);
         distance_field::fill_signed_distance(&mut grid, &closed, band);
+        check_resolved(&grid, closed.volume)?;
         if inside {
             invert(&mut grid);
         }
@@ -243,6 +244,19 @@ impl VolumeMap {
             Self { grid, support: d.support, profiles: context.profiles.clone() }
         })
     }
+}
+
+/// The solid's volume as the nodes see it (a cell per node inside) must be at least half the mesh's: else a part
+/// is too thin for the grid and the interpolated φ would not go negative there.
+fn check_resolved(grid: &SparseGrid, mesh_volume: Real) -> Result<(), MeshError> {
+    let cell = grid.spacing.powi(3) as f64;
+    let stored = grid.values.iter().filter(|n| n.phi < 0.0).count() as f64;
+    let solid_blocks = grid.table.iter().filter(|&&s| s == SOLID).count() as f64 * BLOCK_NODES as f64;
+    let share = (stored + solid_blocks) * cell / mesh_volume.max(Real::MIN_POSITIVE) as f64;
+    if share < 0.5 {
+        return Err(MeshError::TooThin { spacing: grid.spacing, share: (100.0 * share) as Real });
+    }
+    Ok(())
 }
 
 /// The solid becomes the other side: φ changes sign, fluid and solid blocks swap.

@@ -214,6 +214,12 @@ fn contact_force(
             let vb = body.point_velocity(xb);
             let mut walls = Vec3::ZERO;
             boundary.grid.for_each_within(xb, d, |_, xs| walls += spring(xb, vb, xs, Vec3::ZERO, own_share));
+            // Volume-map solids: the same spring against a wall particle one radius below the surface.
+            boundary.maps().for_each_sample(xb, |s| {
+                if s.normal != Vec3::ZERO && s.distance < radius {
+                    walls += spring(xb, vb, xb - (s.distance + radius) * s.normal, Vec3::ZERO, own_share);
+                }
+            });
             let mut f = walls;
             if near_other {
                 moving.grid.for_each_within(xb, d * 1.5, |j, xs| {
@@ -315,6 +321,15 @@ pub(crate) fn static_solid_impulses(
                 }
                 acc[k].0 += j;
                 acc[k].1 += xb.cross(j);
+            });
+            // Volume-map solids: Σᵦ ψᵦ ∇Wᵢᵦ is ρ₀ ∇V and the friction sum ρ₀ F v, applied at the nearest surface point.
+            boundary.maps().for_each_solid_map(x[i], |k, s, map, rho0| {
+                let mut j = (c * rho0) * s.gradient;
+                if let Some((vi, scale)) = rub {
+                    j += (scale * rho0) * map.friction(x[i], vi, s);
+                }
+                acc[k].0 += j;
+                acc[k].1 += (x[i] - s.distance * s.normal).cross(j);
             });
         }
         acc

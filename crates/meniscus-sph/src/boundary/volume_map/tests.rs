@@ -178,3 +178,13 @@ fn continuum_friction(kernel: &CubicSpline, d: Real, v: Vec3) -> Vec3 {
     }
     sum
 }
+
+#[test]
+fn a_part_thinner_than_the_grid_is_refused_and_a_finer_grid_takes_it() {
+    // A plate 0.4 r thick between two node planes r apart: no node falls inside it.
+    let plate = box_mesh(Vec3::new(0.2 * R, 0.1, 0.1)).mapped(|p| p + Vec3::new(0.5 * R, 0.0, 0.0));
+    let Err(err) = VolumeMap::build(&plate, false, &context(), R) else { panic!("a plate 0.4 r thick was mapped") };
+    assert!(matches!(err, MeshError::TooThin { .. }), "{err}");
+    assert!(err.to_string().contains("map_spacing"), "{err}");
+    assert!(VolumeMap::build(&plate, false, &context(), 0.2 * R).is_ok());
+}
