@@ -8,7 +8,9 @@ use super::volume_map::{MapContext, MapSample, VolumeMap};
 use super::wall_tables::WallSums;
 use super::{Solid, TriangleMesh};
 use crate::kernels::CubicSpline;
+use crate::particles::FluidParticles;
 use crate::{Aabb, ConfigError, Real, Vec3};
+use rayon::prelude::*;
 
 /// Marks the container's map in [`StaticMaps::solid_of`].
 pub(crate) const CONTAINER: u32 = u32::MAX;
@@ -123,6 +125,32 @@ impl StaticMaps {
                 f(&s);
             }
         }
+    }
+
+    /// The volume maps' last-resort guard, after advection: a fluid particle inside a map's solid (φ < 0; a thin
+    /// sheet sliding fast has too little density for the pressure to hold it) is put back on the surface along
+    /// the normal and loses its velocity into the wall. Returns how many were put back.
+    pub(crate) fn guard(&self, particles: &mut FluidParticles) -> usize {
+        if self.maps.is_empty() {
+            return 0;
+        }
+        particles
+            .positions
+            .par_iter_mut()
+            .zip(particles.velocities.par_iter_mut())
+            .map(|(x, v)| {
+                let mut guarded = 0;
+                for map in &self.maps {
+                    let Some(s) = map.sample(*x).filter(|s| s.distance < 0.0 && s.normal != Vec3::ZERO) else {
+                        continue;
+                    };
+                    *x -= s.distance * s.normal;
+                    *v -= v.dot(s.normal).min(0.0) * s.normal;
+                    guarded = 1;
+                }
+                guarded
+            })
+            .sum()
     }
 
     /// The smallest signed distance (m) from any map's surface at `p`, positive in the fluid (`Real::MAX` with

@@ -225,7 +225,7 @@ impl VolumeMap {
         let blocks = d.blocks.map(|b| b as usize);
         let slots = d.nodes.len() / BLOCK_NODES;
         let consistent = d.table.len() == blocks.iter().product::<usize>()
-            && d.nodes.len() % BLOCK_NODES == 0
+            && d.nodes.len().is_multiple_of(BLOCK_NODES)
             && d.table.iter().all(|&s| s == FLUID || s == SOLID || (s as usize) < slots)
             && d.spacing > 0.0
             && d.support == context.kernel.support();
@@ -313,6 +313,10 @@ fn node_integrals(g: &SparseGrid, q: &Quadrature, n: [usize; 3], node: &mut Node
         g.node(hi).phi - g.node(lo).phi
     };
     let normal = Vec3::new(diff(0), diff(1), diff(2)).normalize_or_zero();
+    if normal == Vec3::ZERO || q.is_flat(g, g.position(n), node.phi, normal) {
+        (node.excess, node.friction) = (0.0, [0.0; 2]);
+        return;
+    }
     let integrals = q.integrate(g, g.position(n), node.phi, normal);
     node.excess = integrals.volume - integrals.flat_volume;
     let excess: [Real; 6] = std::array::from_fn(|k| integrals.friction[k] - integrals.flat_friction[k]);

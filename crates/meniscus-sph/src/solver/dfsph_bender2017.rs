@@ -468,7 +468,8 @@ impl Solver for Dfsph {
         }
         // Step 5 : advect.
         let open = neighbors.periodic.map_or([false; 3], |p| p.axes);
-        let wall_guard_hits = advect_inside(particles, &env.container, open, dt);
+        let wall_guard_hits =
+            advect_inside(particles, &env.container, open, dt) + self.boundary.maps().guard(particles);
         self.last_dt = dt;
         self.time += dt as f64;
         StepReport {

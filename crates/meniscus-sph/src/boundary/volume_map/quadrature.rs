@@ -34,6 +34,8 @@ pub(crate) struct Quadrature {
     /// Unit directions and their solid-angle weights (sum 4π).
     directions: Vec<(Vec3, Real)>,
     kernel: CubicSpline,
+    /// Per radial segment k: the friction integral of segments k.. of a ray all solid with β = β_max.
+    capped_friction: [Real; RAY_SAMPLES],
 }
 
 /// A node's integrals over the solid and over the half-space behind its tangent plane (the flat wall at the same
@@ -49,6 +51,18 @@ pub(crate) struct NodeIntegrals {
 
 impl Quadrature {
     pub(crate) fn new(kernel: CubicSpline) -> Self {
+        let mut q = Self { directions: Self::directions(), kernel, capped_friction: [0.0; RAY_SAMPLES] };
+        let ds = kernel.support() / RAY_SAMPLES as Real;
+        // A ray all solid from segment k on, with β at its cap (φ far below −depth/(β_max − 1)).
+        for k in (0..RAY_SAMPLES).rev() {
+            let deep = -1.0e6 * kernel.support();
+            let next = q.capped_friction.get(k + 1).copied().unwrap_or(0.0);
+            q.capped_friction[k] = next + q.segment(k, ds, (deep, deep), 1.0e-6 * kernel.support()).1;
+        }
+        q
+    }
+
+    fn directions() -> Vec<(Vec3, Real)> {
         let (mu, w) = gauss_legendre(POLAR);
         let mut directions = Vec::with_capacity(POLAR * AZIMUTHS);
         for (m, wm) in mu.iter().zip(&w) {
@@ -59,34 +73,66 @@ impl Quadrature {
                 directions.push((u, (wm * 2.0 * PI / AZIMUTHS as f64) as Real));
             }
         }
-        Self { directions, kernel }
+        directions
     }
 
     /// The integrals at `x` (m), whose signed distance is `phi_x` (m, positive in the fluid) and surface normal
     /// `normal` (unit, into the fluid), from `grid`'s φ.
     pub(crate) fn integrate(&self, grid: &SparseGrid, x: Vec3, phi_x: Real, normal: Vec3) -> NodeIntegrals {
-        let h = self.kernel.support();
-        let ds = h / RAY_SAMPLES as Real;
+        let ds = self.kernel.support() / RAY_SAMPLES as Real;
         let mut out = NodeIntegrals::default();
-        let mut phi = [0.0; RAY_SAMPLES + 1];
         for &(u, weight) in &self.directions {
-            phi[0] = phi_x;
-            for (k, p) in phi.iter_mut().enumerate().skip(1) {
-                *p = grid.phi_linear(x + (k as Real * ds) * u);
-            }
-            let flat = |k: usize| phi_x + k as Real * ds * u.dot(normal);
-            let (mut volume, mut rub, mut flat_volume, mut flat_rub) = (0.0, 0.0, 0.0, 0.0);
-            for k in 0..RAY_SAMPLES {
-                let (v, f) = self.segment(k, ds, (phi[k], phi[k + 1]), phi_x);
-                let (fv, ff) = self.segment(k, ds, (flat(k), flat(k + 1)), phi_x);
-                (volume, rub, flat_volume, flat_rub) = (volume + v, rub + f, flat_volume + fv, flat_rub + ff);
-            }
-            out.volume += weight * volume;
-            out.flat_volume += weight * flat_volume;
-            add_outer(&mut out.friction, u, weight * rub);
-            add_outer(&mut out.flat_friction, u, weight * flat_rub);
+            let actual = self.ray(phi_x, |k| grid.phi_linear(x + (k as Real * ds) * u));
+            let flat = self.ray(phi_x, |k| phi_x + k as Real * ds * u.dot(normal));
+            out.volume += weight * actual.0;
+            out.flat_volume += weight * flat.0;
+            add_outer(&mut out.friction, u, weight * actual.1);
+            add_outer(&mut out.flat_friction, u, weight * flat.1);
         }
         out
+    }
+
+    /// One ray's ∫ W s² ds and friction integral over its inside part, φ at sample k given by `phi(k)`. The march
+    /// stops once the rest of the ray cannot reach the surface (φ is 1-Lipschitz): beyond it the ray is all fluid,
+    /// or all solid deep enough for β to be at its cap, whose integrals are known.
+    fn ray(&self, phi_x: Real, phi: impl Fn(usize) -> Real) -> (Real, Real) {
+        let h = self.kernel.support();
+        let ds = h / RAY_SAMPLES as Real;
+        let (mut volume, mut rub) = (0.0, 0.0);
+        let mut p0 = phi_x;
+        for k in 0..RAY_SAMPLES {
+            let rest = h - k as Real * ds;
+            if p0 >= rest {
+                break;
+            }
+            if p0 <= -rest && (phi_x <= 0.0 || -p0 - rest >= (BETA_MAX - 1.0) * phi_x) {
+                volume += self.radial_volume(h) - self.radial_volume(k as Real * ds);
+                rub += self.capped_friction[k];
+                break;
+            }
+            let p1 = phi(k + 1);
+            let (v, f) = self.segment(k, ds, (p0, p1), phi_x);
+            (volume, rub) = (volume + v, rub + f);
+            p0 = p1;
+        }
+        (volume, rub)
+    }
+
+    /// True when φ around `x` (m) is the flat wall of its tangent plane (distance `phi_x`, unit `normal`) at 26
+    /// directions × 3 radii within the support: then the node's excess is zero and its quadrature is skipped (most
+    /// nodes of a tank lie against one face only). Within the support the two must agree to 1 % of a node spacing;
+    /// farther out only their sign matters.
+    pub(crate) fn is_flat(&self, grid: &SparseGrid, x: Vec3, phi_x: Real, normal: Vec3) -> bool {
+        let h = self.kernel.support();
+        let tolerance = 0.01 * grid.spacing;
+        (0..27).filter(|&k| k != 13).all(|k| {
+            let u = Vec3::new((k % 3) as Real - 1.0, ((k / 3) % 3) as Real - 1.0, (k / 9) as Real - 1.0).normalize();
+            [h / 3.0, 2.0 * h / 3.0, h].iter().all(|&s| {
+                let flat = phi_x + s * u.dot(normal);
+                let actual = grid.phi_linear(x + s * u);
+                if flat.abs() < h { (flat - actual).abs() < tolerance } else { (flat < 0.0) == (actual < 0.0) }
+            })
+        })
     }
 
     /// Radial segment `k` (length `ds`, m) of a ray whose φ goes linearly from `p.0` to `p.1`: its inside part's
