@@ -7,6 +7,7 @@ pub mod builtin;
 pub mod checkpoint;
 pub mod csv_log;
 pub mod image;
+pub mod map_cache;
 pub mod mesh_export;
 pub mod obj;
 pub mod output;

@@ -195,7 +195,7 @@ fn restore(out: &Path, path: &Path) -> anyhow::Result<Resumed> {
         );
     }
     let probes = scene.probes.clone();
-    let mut world = World::new(scene.world).map_err(|e| anyhow!("{}: {e}", c.scene_origin))?;
+    let mut world = super::build_world(&scene.world, out).map_err(|e| anyhow!("{}: {e}", c.scene_origin))?;
     world.restore_state(c.world).with_context(|| format!("checkpoint {}", path.display()))?;
     let writer = FrameWriter::resume(out, &c.scene_name, c.format, c.frames_written as usize, c.series)
         .with_context(|| format!("cannot reopen the output in {}", out.display()))?;

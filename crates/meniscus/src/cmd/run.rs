@@ -131,7 +131,8 @@ pub fn run(args: &RunArgs) -> CommandResult {
         probes: scene.probes.clone(),
     };
     with_threads(args.threads, || {
-        let world = World::new(scene.world.clone()).map_err(|e| input_error(anyhow::anyhow!("{}: {e}", args.scene)))?;
+        let world = super::build_world(&scene.world, &args.out)
+            .map_err(|e| input_error(anyhow::anyhow!("{}: {e}", args.scene)))?;
         let writer = FrameWriter::create(&args.out, &scene.name, format)
             .with_context(|| format!("cannot create output folder {}", args.out.display()))
             .map_err(failure)?;
