@@ -2,7 +2,8 @@
 //! `outflows` box or outside the `domain` box are removed, then the emitters' due layers (see
 //! [`crate::emitter`]) are appended.
 //!
-//! A layer's particle is not created inside a solid (static solids' meshes, moving ones at their current pose)
+//! A layer's particle is not created inside a solid (static solids' meshes, the outside of those seen from
+//! inside, moving ones at their current pose)
 //! or closer than [`CLEARANCE`] spacings to an existing fluid particle (brute force over the fluid near the
 //! layer). A layer that would take the fluid beyond `max_particles` is skipped whole and raises
 //! [`crate::SimWarning::ParticleLimit`] once a run; emission resumes when outflows have made room. Removal and
@@ -31,7 +32,7 @@ pub const CLEARANCE: Real = 0.9;
 pub(crate) struct Emission {
     state: EmissionState,
     /// World meshes of the static solids with their bounding boxes.
-    static_meshes: Vec<(Aabb, TriangleMesh)>,
+    static_meshes: Vec<SolidMesh>,
     /// Reused buffers: the removal mask, the due layers' offsets, the fluid near a layer, a layer's points.
     keep: Vec<bool>,
     due: Vec<Real>,
@@ -53,13 +54,13 @@ impl Emission {
     /// meshes for boundary `spacing`, m).
     pub(crate) fn new(config: &WorldConfig, spacing: Real) -> Result<Self, ConfigError> {
         // The static solids' meshes (with their index in `config.solids`), only needed when something is emitted.
-        let fixed: Vec<(usize, (Aabb, TriangleMesh))> = if config.emitters.is_empty() {
+        let fixed: Vec<(usize, SolidMesh)> = if config.emitters.is_empty() {
             Vec::new()
         } else {
             let fixed = config.solids.iter().enumerate().filter(|(_, s)| !s.is_moving());
-            fixed.map(|(k, s)| (k, with_bounds(s.world_mesh(spacing)))).collect()
+            fixed.map(|(k, s)| (k, SolidMesh::new(s.world_mesh(spacing), s.inside))).collect()
         };
-        let (solid_index, static_meshes): (Vec<usize>, Vec<(Aabb, TriangleMesh)>) = fixed.into_iter().unzip();
+        let (solid_index, static_meshes): (Vec<usize>, Vec<SolidMesh>) = fixed.into_iter().unzip();
         for (i, e) in config.emitters.iter().enumerate() {
             let face = e.face_points(config.particle_radius);
             let hit = face.iter().find_map(|p| inside_any(&static_meshes, *p).map(|k| (*p, k)));
@@ -211,18 +212,35 @@ impl Emission {
     }
 }
 
-/// The current world meshes of the moving solids at time `t` (s), with their bounding boxes.
-fn moving_meshes(moving: Option<&MovingBoundary>, t: Real) -> Vec<(Aabb, TriangleMesh)> {
+/// A solid's world mesh with its bounding box, and which side of it is solid.
+#[derive(Debug)]
+struct SolidMesh {
+    bounds: Aabb,
+    mesh: TriangleMesh,
+    /// The solid is the outside of the mesh (`Solid::inside`: a container seen from inside).
+    inside: bool,
+}
+
+impl SolidMesh {
+    fn new(mesh: TriangleMesh, inside: bool) -> Self {
+        let bounds = Aabb::from_points(&mesh.vertices).unwrap_or(Aabb::new(Vec3::ZERO, Vec3::ZERO));
+        Self { bounds, mesh, inside }
+    }
+
+    /// True when `p` lies in the solid.
+    fn solid_at(&self, p: Vec3) -> bool {
+        let in_mesh = self.bounds.contains(p) && self.mesh.contains(p);
+        in_mesh != self.inside
+    }
+}
+
+/// The current world meshes of the moving solids at time `t` (s) (never seen from inside).
+fn moving_meshes(moving: Option<&MovingBoundary>, t: Real) -> Vec<SolidMesh> {
     let Some(m) = moving.filter(|m| !m.is_empty()) else { return Vec::new() };
-    (0..m.solids.len()).map(|k| with_bounds(m.world_mesh(k, t))).collect()
+    (0..m.solids.len()).map(|k| SolidMesh::new(m.world_mesh(k, t), false)).collect()
 }
 
-/// A mesh with its bounding box (a degenerate box at the origin for a mesh without vertices).
-fn with_bounds(mesh: TriangleMesh) -> (Aabb, TriangleMesh) {
-    (Aabb::from_points(&mesh.vertices).unwrap_or(Aabb::new(Vec3::ZERO, Vec3::ZERO)), mesh)
-}
-
-/// The index of the first mesh (in `meshes`) that contains `p`.
-fn inside_any(meshes: &[(Aabb, TriangleMesh)], p: Vec3) -> Option<usize> {
-    meshes.iter().position(|(b, m)| b.contains(p) && m.contains(p))
+/// The index of the first solid (in `meshes`) that `p` lies in.
+fn inside_any(meshes: &[SolidMesh], p: Vec3) -> Option<usize> {
+    meshes.iter().position(|m| m.solid_at(p))
 }

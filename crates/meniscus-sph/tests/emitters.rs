@@ -69,6 +69,7 @@ fn blocking_box() -> Solid {
         transform: Transform { translation: Vec3::new(0.152, 0.36, 0.15), ..Transform::default() },
         motion: SolidMotion::Static,
         no_slip: false,
+        inside: false,
     }
 }
 
@@ -208,4 +209,38 @@ fn the_muller2003_solver_takes_emitters_and_outflows() {
     run(&mut world, 0.4, |_, _| {});
     assert!(world.emitted_total() > 500 && world.removed_total() > 0);
     assert_eq!(initial + world.emitted_total() - world.removed_total(), world.particle_count() as u64);
+}
+
+/// A box seen from inside (`inside = true`, volume maps) is solid outside its mesh: an emitter in it is fine,
+/// one outside it is refused, and no particle is emitted beyond its walls.
+#[test]
+fn a_solid_seen_from_inside_is_solid_outside_its_mesh() {
+    use meniscus_sph::{BoundaryModel, DfsphParams, SolverConfig, VolumeMapParams};
+    let tank = |x: f32| {
+        let mut config = jet_config();
+        config.container = Aabb::new(Vec3::ZERO, Vec3::new(0.6, 0.6, 0.3));
+        config.emitters[0].end = 0.1;
+        config.emitters[0].position.x = x;
+        let maps = VolumeMapParams { container_walls: false, ..VolumeMapParams::default() };
+        config.solver =
+            SolverConfig::Dfsph(DfsphParams { boundary: BoundaryModel::VolumeMaps(maps), ..Default::default() });
+        config.solids = vec![Solid {
+            shape: SolidShape::Box { half_extents: Vec3::new(0.25, 0.25, 0.15) },
+            transform: Transform { translation: Vec3::new(0.3, 0.3, 0.15), ..Transform::default() },
+            inside: true,
+            ..blocking_box()
+        }];
+        config
+    };
+    let mut world = World::new(tank(0.1)).unwrap();
+    run(&mut world, 0.15, |w, _| {
+        assert!(w.particles().positions.iter().all(|p| p.x > 0.05 && p.x < 0.55), "a particle beyond the walls");
+    });
+    assert!(world.emitted_total() > 50, "{} emitted", world.emitted_total());
+    let e = World::new(tank(0.03)).unwrap_err();
+    assert!(
+        matches!(&e, ConfigError::InvalidValue { key, expected, .. }
+        if key == "emitters[0].position" && expected.contains("solids[0]")),
+        "{e}"
+    );
 }
