@@ -22,22 +22,51 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// The static boundary of a DFSPH scene: as the scene says (default), boundary particles, or volume maps.
+    #[arg(long, value_enum)]
+    pub boundary: Option<BoundaryArg>,
+}
+
+/// `--boundary` of `meniscus bench`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum BoundaryArg {
+    /// Akinci 2012 boundary particles.
+    Particles,
+    /// Volume maps (Bender 2019).
+    VolumeMap,
 }
 
 /// Runs the benchmark and prints one line per measurement.
 pub fn run(args: &BenchArgs) -> CommandResult {
     let mut scene = load_scene(&args.scene).map_err(input_error)?;
-    let natural = World::new(scene.world.clone()).map_err(input_error)?.particle_count();
+    if let (Some(b), meniscus_sph::SolverConfig::Dfsph(p)) = (args.boundary, &mut scene.world.solver) {
+        p.boundary = match b {
+            BoundaryArg::Particles => meniscus_sph::BoundaryModel::Particles,
+            BoundaryArg::VolumeMap => meniscus_sph::BoundaryModel::VolumeMaps(Default::default()),
+        };
+    }
+    let mut probe = scene.world.clone();
+    if let meniscus_sph::SolverConfig::Dfsph(p) = &mut probe.solver {
+        p.boundary = meniscus_sph::BoundaryModel::Particles; // the count only: no need to build maps twice
+    }
+    let natural = World::new(probe).map_err(input_error)?.particle_count();
     let scale = (natural as f64 / args.particles.max(1) as f64).cbrt() as f32;
     scene.world.particle_radius *= scale;
     with_threads(args.threads, || measure(scene.world, args))?
 }
 
 fn measure(config: meniscus_sph::WorldConfig, args: &BenchArgs) -> CommandResult {
+    let built = Instant::now();
     let mut world = World::new(config).map_err(input_error)?;
+    let build = built.elapsed().as_secs_f64();
     let n = world.particle_count();
     let threads = rayon::current_num_threads();
-    println!("scene {}: {n} particles, solver {}, {threads} threads", args.scene, world.solver_name());
+    println!(
+        "scene {}: {n} particles, solver {}, {threads} threads, {} boundary particles, built in {build:.2} s",
+        args.scene,
+        world.solver_name(),
+        world.boundary_positions().map_or(0, <[meniscus_sph::Vec3]>::len)
+    );
     for _ in 0..20 {
         world.step().map_err(|e| input_error(anyhow::anyhow!("{e}")))?;
     }
