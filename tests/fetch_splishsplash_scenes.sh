@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# Extracts SPlisHSPlasH's example scenes DamBreakModel.json and DoubleDamBreak.json from the pysplishsplash
-# wheel on PyPI into DIR (default: target/splishsplash-scenes). They are not committed: they are
-# SPlisHSPlasH's files, under its licence. Prints DIR. Usage: tests/fetch_splishsplash_scenes.sh [DIR]
+# Extracts SPlisHSPlasH's example scenes (data/Scenes/*.json) and the models they use (data/models/*) from the
+# pysplishsplash wheel on PyPI into DIR/Scenes and DIR/models (default DIR: target/splishsplash-data), keeping
+# the scenes' relative paths (../models/...) valid. They are not committed: they are SPlisHSPlasH's files, under
+# its licence. Prints DIR/Scenes. Usage: tests/fetch_splishsplash_scenes.sh [DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-dir="${1:-target/splishsplash-scenes}"
-mkdir -p "$dir"
-if [ -f "$dir/DamBreakModel.json" ] && [ -f "$dir/DoubleDamBreak.json" ]; then
-  echo "$dir"
+dir="${1:-target/splishsplash-data}"
+if [ -f "$dir/Scenes/DamBreakModel.json" ] && [ -f "$dir/Scenes/DoubleDamBreak.json" ] && [ -f "$dir/models/UnitBox.obj" ]; then
+  echo "$dir/Scenes"
   exit 0
 fi
+mkdir -p "$dir/Scenes" "$dir/models"
 wheels="$(mktemp -d)"
 trap 'rm -rf "$wheels"' EXIT
 python3 -m pip download --quiet --disable-pip-version-check --no-deps --only-binary=:all: \
@@ -18,12 +19,14 @@ python3 - "$wheels" "$dir" <<'PY'
 import pathlib, sys, zipfile
 wheels, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
 wheel = next(wheels.glob("pysplishsplash-*.whl"))
-wanted = {"DamBreakModel.json", "DoubleDamBreak.json"}
 with zipfile.ZipFile(wheel) as z:
     for name in z.namelist():
-        if "/Scenes/" in name and name.rsplit("/", 1)[-1] in wanted:
-            (out / name.rsplit("/", 1)[-1]).write_bytes(z.read(name))
-missing = [w for w in wanted if not (out / w).exists()]
+        parts = name.split("/")
+        if len(parts) >= 3 and parts[-3] == "data" and parts[-2] in ("Scenes", "models") and parts[-1]:
+            if parts[-2] == "models" or parts[-1].endswith(".json"):
+                (out / parts[-2] / parts[-1]).write_bytes(z.read(name))
+missing = [w for w in ("Scenes/DamBreakModel.json", "Scenes/DoubleDamBreak.json", "models/UnitBox.obj")
+           if not (out / w).exists()]
 sys.exit(f"not in {wheel.name}: {missing}" if missing else 0)
 PY
-echo "$dir"
+echo "$dir/Scenes"

@@ -161,6 +161,12 @@ struct FluidSection {
     viscosity: Option<Real>,
     #[serde(default)]
     blocks: Vec<BoxSection>,
+    /// `[[fluid.meshes]]`: closed meshes filled with fluid.
+    #[serde(default)]
+    meshes: Vec<fluid_volumes::PlacedFile>,
+    /// `[[fluid.particles]]`: particle files.
+    #[serde(default)]
+    particles: Vec<fluid_volumes::PlacedFile>,
 }
 
 /// Which solver, and per-method parameter tables.
@@ -282,10 +288,13 @@ impl SceneFile {
         let sim = &self.simulation;
         check_positive("simulation.end_time", sim.end_time)?;
         check_positive("simulation.fps", sim.fps)?;
-        if self.fluid.blocks.is_empty() {
+        let f = &self.fluid;
+        if f.blocks.is_empty() && f.meshes.is_empty() && f.particles.is_empty() {
             return Err((
                 "fluid".into(),
-                "the scene needs at least one [[fluid.blocks]] table with min and max".into(),
+                "the scene needs at least one [[fluid.blocks]] table with min and max (or [[fluid.meshes]], \
+                 [[fluid.particles]])"
+                    .into(),
             ));
         }
         let container: Aabb = self.container.into();
@@ -300,6 +309,8 @@ impl SceneFile {
             periodic: sim.periodic,
             fluid: self.fluid_properties(),
             fluid_blocks: self.fluid.blocks.iter().map(|&b| b.into()).collect(),
+            fluid_meshes: fluid_volumes::fluid_meshes(&self.fluid.meshes, path.as_deref())?,
+            fluid_particles: fluid_volumes::fluid_particles(&self.fluid.particles, path.as_deref())?,
             solver: self.solver_config()?,
             time_step: self.time_step_params(),
             max_particles: sim.max_particles,
@@ -355,6 +366,7 @@ fn check_positive(key: &str, v: Real) -> Result<(), KeyedError> {
     if v.is_finite() && v > 0.0 { Ok(()) } else { Err((key.into(), format!("{v} is invalid: expected a number > 0"))) }
 }
 
+mod fluid_volumes;
 mod probes;
 mod solids;
 pub use probes::SceneProbes;

@@ -6,7 +6,9 @@
 
 use crate::scene::{FORMAT_VERSION, Scene};
 use meniscus_sph::rigid::{Interpolation, Motion};
-use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, SolverConfig, TriangleMesh, Vec3};
+use meniscus_sph::{
+    Aabb, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, TriangleMesh, Vec3, WorldConfig,
+};
 use std::fmt::Write;
 
 /// A float as TOML: shortest text that reads back to the same `f32`, always with a `.` or exponent.
@@ -44,7 +46,8 @@ fn quoted(s: &str) -> String {
 pub struct NativeScene {
     /// The scene file's text.
     pub toml: String,
-    /// `(file name, OBJ text)` of every mesh solid, to be written beside the scene file.
+    /// `(file name, text)` of every mesh solid and fluid mesh (OBJ) and of the listed fluid particles (ASCII
+    /// PLY), to be written beside the scene file.
     pub meshes: Vec<(String, String)>,
 }
 
@@ -52,6 +55,7 @@ pub struct NativeScene {
 pub fn scene_to_native(scene: &Scene, mesh_stem: &str) -> NativeScene {
     let mut meshes = Vec::new();
     let mut toml = scene_to_toml(scene);
+    write_fluid_volumes(&mut toml, &scene.world, mesh_stem, &mut meshes);
     for (i, solid) in scene.world.solids.iter().enumerate() {
         let mesh_file = match &solid.shape {
             SolidShape::Mesh(m) => {
@@ -64,6 +68,43 @@ pub fn scene_to_native(scene: &Scene, mesh_stem: &str) -> NativeScene {
         write_solid(&mut toml, solid, mesh_file.as_deref());
     }
     NativeScene { toml, meshes }
+}
+
+/// `[[fluid.meshes]]` (each mesh as `<mesh_stem>_fluid<i>.obj`) and `[[fluid.particles]]` (all listed particles
+/// in `<mesh_stem>_fluid_particles.ply`, ASCII, round-trip precision), their files added to `files`. Written
+/// after the other tables, which TOML allows (the `fluid` table is still the same table).
+fn write_fluid_volumes(t: &mut String, w: &WorldConfig, mesh_stem: &str, files: &mut Vec<(String, String)>) {
+    for (i, m) in w.fluid_meshes.iter().enumerate() {
+        let name = format!("{mesh_stem}_fluid{i}.obj");
+        files.push((name.clone(), mesh_to_obj(&m.mesh)));
+        write_placed_file(t, "fluid.meshes", &name, &m.transform);
+    }
+    if !w.fluid_particles.is_empty() {
+        let name = format!("{mesh_stem}_fluid_particles.ply");
+        files.push((name.clone(), points_to_ply(&w.fluid_particles)));
+        write_placed_file(t, "fluid.particles", &name, &Transform::default());
+    }
+}
+
+fn write_placed_file(t: &mut String, table: &str, file: &str, tr: &Transform) {
+    let _ = writeln!(t, "\n[[{table}]]\nfile = {}", quoted(file));
+    let _ = writeln!(t, "translation = {}", vec3(tr.translation));
+    let _ = writeln!(t, "rotation_axis = {}", vec3(tr.rotation_axis));
+    let _ = writeln!(t, "rotation_angle = {}", num(tr.rotation_angle_deg));
+    let _ = writeln!(t, "scale = {}", vec3(tr.scale));
+}
+
+/// An ASCII PLY point cloud of `points` (m) with round-trip float precision.
+pub fn points_to_ply(points: &[Vec3]) -> String {
+    let mut t = format!(
+        "ply\nformat ascii 1.0\ncomment Meniscus fluid particles (m)\nelement vertex {}\nproperty float x\n\
+         property float y\nproperty float z\nend_header\n",
+        points.len()
+    );
+    for p in points {
+        let _ = writeln!(t, "{} {} {}", num(p.x), num(p.y), num(p.z));
+    }
+    t
 }
 
 /// OBJ text of `mesh` with round-trip float precision (1-based indices).

@@ -30,8 +30,8 @@ use meniscus_sph::{
     Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, Solid, SolidMotion, SolidShape, SolverConfig,
     TimeStepParams, Transform, Vec3, WorldConfig,
 };
+use reader::{Keyed, Reader, join, object};
 use serde_json::{Map, Value};
-use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 /// SPlisHSPlasH's default `dataExportFPS` (1/s).
@@ -40,78 +40,6 @@ const DEFAULT_EXPORT_FPS: Real = 25.0;
 const DEFAULT_END_TIME: Real = 5.0;
 /// SPlisHSPlasH's CFL step is `cflFactor · 0.4 · 2r / v_max` (TimeStep::computeCFL); ours is `λ · 2r / v`.
 const CFL_SCALE: Real = 0.4;
-
-type Keyed = (String, String);
-
-/// Reads JSON values and remembers which keys were used, to report the rest.
-struct Reader {
-    used: BTreeSet<String>,
-    warnings: Vec<String>,
-}
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() { key.to_string() } else { format!("{path}.{key}") }
-}
-
-impl Reader {
-    fn get<'v>(&mut self, obj: &'v Map<String, Value>, path: &str, key: &str) -> Option<&'v Value> {
-        let value = obj.get(key)?;
-        self.used.insert(join(path, key));
-        Some(value)
-    }
-
-    fn number(&mut self, obj: &Map<String, Value>, path: &str, key: &str) -> Result<Option<Real>, Keyed> {
-        match self.get(obj, path, key) {
-            None => Ok(None),
-            Some(v) => v.as_f64().map(|x| Some(x as Real)).ok_or_else(|| (join(path, key), "expected a number".into())),
-        }
-    }
-
-    fn boolean(&mut self, obj: &Map<String, Value>, path: &str, key: &str) -> Result<Option<bool>, Keyed> {
-        match self.get(obj, path, key) {
-            None => Ok(None),
-            Some(v) => v.as_bool().map(Some).ok_or_else(|| (join(path, key), "expected true or false".into())),
-        }
-    }
-
-    fn vec3(&mut self, obj: &Map<String, Value>, path: &str, key: &str) -> Result<Option<Vec3>, Keyed> {
-        let Some(v) = self.get(obj, path, key) else { return Ok(None) };
-        let bad = || (join(path, key), "expected an array of three numbers".to_string());
-        let a = v.as_array().filter(|a| a.len() == 3).ok_or_else(bad)?;
-        let c: Vec<Real> = a.iter().map(|x| x.as_f64().map(|x| x as Real)).collect::<Option<_>>().ok_or_else(bad)?;
-        Ok(Some(Vec3::new(c[0], c[1], c[2])))
-    }
-
-    /// Every leaf key path of `value` under `path` that was not used (a used object counts as used whole
-    /// only if it is a leaf).
-    fn unused(&self, value: &Value, path: &str, out: &mut Vec<String>) {
-        match value {
-            Value::Object(map) => {
-                for (k, v) in map {
-                    let p = join(path, k);
-                    if !self.used.contains(&p) || v.is_object() || v.is_array() {
-                        if v.is_object() || v.is_array() {
-                            self.unused(v, &p, out);
-                        } else {
-                            out.push(p);
-                        }
-                    }
-                }
-            }
-            Value::Array(items) if items.iter().any(|v| v.is_object()) => {
-                for (i, v) in items.iter().enumerate() {
-                    self.unused(v, &format!("{path}[{i}]"), out);
-                }
-            }
-            _ if !path.is_empty() && !self.used.contains(path) => out.push(path.to_string()),
-            _ => {}
-        }
-    }
-}
-
-fn object<'v>(value: &'v Value, path: &str) -> Result<&'v Map<String, Value>, Keyed> {
-    value.as_object().ok_or_else(|| (path.to_string(), "expected a JSON object".into()))
-}
 
 /// Parses SPlisHSPlasH scene JSON. `origin` names the source in error messages.
 pub fn parse_splishsplash_scene(
@@ -133,7 +61,7 @@ pub fn parse_splishsplash_scene(
         key: (!key.is_empty()).then_some(key),
         message,
     };
-    let mut reader = Reader { used: BTreeSet::new(), warnings: Vec::new() };
+    let mut reader = Reader::new();
     let mut scene = build_scene(&root, &mut reader, name, path.clone()).map_err(invalid)?;
     let mut unused = Vec::new();
     reader.unused(&root, "", &mut unused);
@@ -154,7 +82,11 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
     let root = object(root, "")?;
     let empty = Value::Object(Map::new());
     let config = object(r.get(root, "", "Configuration").unwrap_or(&empty), "Configuration")?;
-    let radius = r.number(config, "Configuration", "particleRadius")?.unwrap_or(0.025);
+    let radius_f64 = r.number_f64(config, "Configuration", "particleRadius")?.unwrap_or(0.025);
+    let radius = radius_f64 as Real;
+    if r.boolean(config, "Configuration", "sim2D")?.unwrap_or(false) {
+        return Err(("Configuration.sim2D".into(), "a 2D simulation: Meniscus simulates in 3D only".into()));
+    }
     let gravity = r.vec3(config, "Configuration", "gravitation")?.unwrap_or(Vec3::new(0.0, -9.81, 0.0));
     let end_time = r.number(config, "Configuration", "stopAt")?.filter(|t| *t > 0.0).unwrap_or(DEFAULT_END_TIME);
     let fps = r.number(config, "Configuration", "dataExportFPS")?.unwrap_or(DEFAULT_EXPORT_FPS);
@@ -162,17 +94,16 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
     let fluid = material(root, r)?;
     let solver = solver(config, fluid.rest_density, r)?;
     let (container, solids) = rigid_bodies(root, r, path.as_deref())?;
-    let fluid_blocks = fluid_blocks(root, r)?;
-    if fluid_blocks.is_empty() {
-        return Err(("FluidBlocks".into(), "the scene needs at least one fluid block".into()));
-    }
+    let imported = fluid::fluid(root, r, radius_f64, path.as_deref())?;
     let world = WorldConfig {
         particle_radius: radius,
         gravity,
         container,
         periodic: [false; 3],
         fluid,
-        fluid_blocks,
+        fluid_blocks: imported.blocks,
+        fluid_meshes: imported.meshes,
+        fluid_particles: imported.particles,
         solver,
         time_step,
         max_particles: DEFAULT_MAX_PARTICLES,
@@ -292,31 +223,6 @@ fn material(root: &Map<String, Value>, r: &mut Reader) -> Result<FluidProperties
     Ok(FluidProperties { rest_density, viscosity })
 }
 
-fn fluid_blocks(root: &Map<String, Value>, r: &mut Reader) -> Result<Vec<Aabb>, Keyed> {
-    let Some(blocks) = r.get(root, "", "FluidBlocks") else { return Ok(Vec::new()) };
-    let list = blocks.as_array().ok_or(("FluidBlocks".to_string(), "expected an array".to_string()))?;
-    let mut out = Vec::new();
-    for (i, block) in list.iter().enumerate() {
-        let path = format!("FluidBlocks[{i}]");
-        let b = object(block, &path)?;
-        let start = r.vec3(b, &path, "start")?.ok_or((join(&path, "start"), "missing".to_string()))?;
-        let end = r.vec3(b, &path, "end")?.ok_or((join(&path, "end"), "missing".to_string()))?;
-        let translation = r.vec3(b, &path, "translation")?.unwrap_or(Vec3::ZERO);
-        let scale = r.vec3(b, &path, "scale")?.unwrap_or(Vec3::ONE);
-        let mode = r.number(b, &path, "denseMode")?.unwrap_or(0.0);
-        if mode != 0.0 {
-            r.warnings.push(format!("{path}.denseMode {mode}: Meniscus fills blocks on a cubic lattice (mode 0)"));
-        }
-        if let Some(v) = r.vec3(b, &path, "initialVelocity")?.filter(|v| *v != Vec3::ZERO) {
-            r.warnings.push(format!("{path}.initialVelocity {v}: initial velocities are not supported, fluid at rest"));
-        }
-        r.get(b, &path, "id");
-        let (a, z) = (scale * start + translation, scale * end + translation);
-        out.push(Aabb::new(a.min(z), a.max(z)));
-    }
-    Ok(out)
-}
-
 /// The container (the first wall box among the rigid bodies) and the other rigid bodies as static solids.
 fn rigid_bodies(
     root: &Map<String, Value>,
@@ -333,7 +239,7 @@ fn rigid_bodies(
     for (i, body) in list.iter().enumerate() {
         let path = format!("RigidBodies[{i}]");
         let b = object(body, &path)?;
-        let geometry = r.get(b, &path, "geometryFile").and_then(Value::as_str).unwrap_or("").to_string();
+        let geometry = r.string(b, &path, "geometryFile")?.unwrap_or_default();
         let is_wall = r.boolean(b, &path, "isWall")?.unwrap_or(false);
         let inverted = r.boolean(b, &path, "mapInvert")?.unwrap_or(false);
         let unit_box = geometry.to_ascii_lowercase().contains("unitbox");
@@ -361,24 +267,14 @@ fn rigid_bodies(
         let shape = if unit_box {
             SolidShape::Box { half_extents: Vec3::splat(0.5) }
         } else {
-            SolidShape::Mesh(rigid_mesh(&geometry, scene_path).map_err(|m| (join(&path, "geometryFile"), m))?)
+            SolidShape::Mesh(fluid::rigid_mesh(&geometry, scene_path).map_err(|m| (join(&path, "geometryFile"), m))?)
         };
         solids.push(Solid { shape, transform, motion: SolidMotion::Static, no_slip: true });
     }
     Ok((container.ok_or_else(missing)?, solids))
 }
 
-/// An OBJ geometry file, relative to the scene file.
-fn rigid_mesh(file: &str, scene_path: Option<&std::path::Path>) -> Result<meniscus_sph::TriangleMesh, String> {
-    if file.is_empty() {
-        return Err("a rigid body needs a geometryFile".into());
-    }
-    // Without a scene file (text given directly) there is no folder to resolve the path against; refusing
-    // also keeps parsing free of file reads.
-    let scene = scene_path.ok_or_else(|| format!("cannot load {file}: the scene was not read from a file"))?;
-    let dir = scene.parent().unwrap_or(std::path::Path::new("."));
-    crate::obj::load_obj(&dir.join(file)).map_err(|e| e.to_string())
-}
-
+mod fluid;
+mod reader;
 #[cfg(test)]
 mod tests;

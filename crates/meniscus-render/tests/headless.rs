@@ -45,6 +45,8 @@ fn dam_break_frame() -> Frame {
         periodic: [false; 3],
         fluid: FluidProperties { rest_density: 1000.0, viscosity: 1e-4 },
         fluid_blocks: vec![Aabb::new(Vec3::ZERO, Vec3::new(0.25, 0.5, 0.24))],
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver: SolverConfig::default(),
         time_step: TimeStepParams::default(),
         max_particles: 1_000_000,

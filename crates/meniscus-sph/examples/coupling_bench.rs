@@ -36,6 +36,8 @@ fn config(with_boxes: bool) -> WorldConfig {
         periodic: [false; 3],
         fluid: FluidProperties { rest_density: 1000.0, viscosity: 1.0e-6 },
         fluid_blocks: vec![Aabb::new(Vec3::ZERO, Vec3::new(1.0, 0.25, 0.4))],
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver: SolverConfig::Dfsph(DfsphParams::default()),
         time_step: TimeStepParams { max_dt: 0.001, ..TimeStepParams::default() },
         max_particles: 1_000_000,

@@ -34,6 +34,8 @@ fn main() {
         periodic: [false; 3],
         fluid: FluidProperties { rest_density: 1000.0, viscosity: 0.01 },
         fluid_blocks: vec![Aabb::new(centre - half, centre + half)],
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver: SolverConfig::Dfsph(DfsphParams { max_density_error, ..DfsphParams::default() }),
         time_step: TimeStepParams { cfl_factor: 0.4, max_dt: 0.005, ..TimeStepParams::default() },
         max_particles: 10_000_000,

@@ -34,6 +34,8 @@ fn dfsph_config(container: Aabb, blocks: Vec<Aabb>, max_dt: Real) -> WorldConfig
         container,
         fluid: FluidProperties::default(),
         fluid_blocks: blocks,
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver: SolverConfig::Dfsph(DfsphParams::default()),
         time_step: TimeStepParams { cfl_factor: 0.4, max_dt, ..TimeStepParams::default() },
         max_particles: 1_000_000,

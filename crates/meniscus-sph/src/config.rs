@@ -3,6 +3,7 @@
 //! [`crate::ConfigError`] follow the scene file's.
 
 use crate::boundary::Solid;
+use crate::fluid_volume::{FluidMesh, validate_particles};
 use crate::{Aabb, ConfigError, Real, Vec3};
 
 /// Default cap on the number of fluid particles; larger scenes need an explicit override.
@@ -25,6 +26,11 @@ pub struct WorldConfig {
     pub fluid: FluidProperties,
     /// Axis-aligned boxes initially filled with fluid at rest (m).
     pub fluid_blocks: Vec<Aabb>,
+    /// Closed meshes initially filled with fluid at rest, on a lattice of spacing 2 · `particle_radius` aligned
+    /// with each mesh (see [`crate::fluid_volume`]). Their particles are added after the blocks'.
+    pub fluid_meshes: Vec<FluidMesh>,
+    /// Fluid particles at rest given one by one (m), e.g. read from a particle file; added after the meshes'.
+    pub fluid_particles: Vec<Vec3>,
     /// The solver and its parameters.
     pub solver: SolverConfig,
     /// Time-step control.
@@ -207,6 +213,10 @@ impl WorldConfig {
                 return Err(invalid(&key, describe_box(b), &expected));
             }
         }
+        for (i, m) in self.fluid_meshes.iter().enumerate() {
+            m.validate(&format!("fluid.meshes[{i}]"), &self.container)?;
+        }
+        validate_particles(&self.fluid_particles, &self.container)?;
         positive("time_step.cfl_factor", self.time_step.cfl_factor)?;
         positive("time_step.max_dt", self.time_step.max_dt)?;
         positive("time_step.min_dt", self.time_step.min_dt)?;

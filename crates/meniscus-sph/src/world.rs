@@ -421,21 +421,31 @@ fn trim_fluid(positions: &mut Vec<Vec3>, boundary: &BoundaryParticles, radius: R
 }
 
 /// Lattice points of every fluid block; points of a block that fall inside an earlier block are dropped, so
-/// overlapping blocks do not stack particles.
+/// overlapping blocks do not stack particles. Then the lattice points inside each fluid mesh and the listed
+/// fluid particles, as given (no overlap test against the blocks).
 fn initial_positions(config: &WorldConfig) -> Result<Vec<Vec3>, ConfigError> {
     let radius = config.particle_radius;
-    let estimate: f64 = config.fluid_blocks.iter().map(|b| b.volume() as f64 / (8.0 * (radius as f64).powi(3))).sum();
-    if estimate > config.max_particles as f64 * 1.01 {
-        return Err(ConfigError::TooManyParticles { count: estimate as usize, limit: config.max_particles });
+    let blocks: f64 = config.fluid_blocks.iter().map(|b| b.volume() as f64 / (8.0 * (radius as f64).powi(3))).sum();
+    // A mesh's bounding-box lattice bounds its particles from above: refuse before testing millions of points.
+    let meshes: f64 = config.fluid_meshes.iter().map(|m| m.lattice_points(radius) as f64).sum();
+    let estimate = blocks + config.fluid_particles.len() as f64;
+    if estimate > config.max_particles as f64 * 1.01 || meshes > 8.0 * config.max_particles as f64 {
+        return Err(ConfigError::TooManyParticles { count: (estimate + meshes) as usize, limit: config.max_particles });
     }
     let mut positions = Vec::new();
     for (k, block) in config.fluid_blocks.iter().enumerate() {
         let earlier = &config.fluid_blocks[..k];
         positions.extend(fill_box(block, radius).into_iter().filter(|p| !earlier.iter().any(|b| b.contains(*p))));
     }
+    for mesh in &config.fluid_meshes {
+        positions.extend(mesh.fill(radius));
+    }
+    positions.extend_from_slice(&config.fluid_particles);
     if positions.is_empty() {
         return Err(ConfigError::NoParticles(
-            "every fluid block is smaller than one particle spacing (2 × particle_radius)".into(),
+            "every fluid block and fluid mesh is smaller than one particle spacing (2 × particle_radius), and no \
+             fluid particles are listed"
+                .into(),
         ));
     }
     if positions.len() > config.max_particles {

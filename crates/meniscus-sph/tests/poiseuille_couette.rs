@@ -96,6 +96,8 @@ fn config(flow: Flow, method: Method) -> WorldConfig {
         periodic: [true, false, true],
         fluid: FluidProperties { rest_density: 1000.0, viscosity: NU },
         fluid_blocks: vec![Aabb::new(Vec3::ZERO, extent)],
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver,
         time_step: TimeStepParams { max_dt: DT, min_dt: 1.0e-9, abort_speed: Some(1.0), ..TimeStepParams::default() },
         max_particles: 100_000,

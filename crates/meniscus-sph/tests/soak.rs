@@ -78,6 +78,8 @@ fn soak_world(solver: SolverConfig, solids: Vec<Solid>) -> World {
         periodic: [false; 3],
         fluid: FluidProperties { rest_density: 1000.0, viscosity: 5e-3 },
         fluid_blocks: vec![Aabb::new(Vec3::ZERO, Vec3::new(0.2, 0.3, 0.1))],
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver,
         time_step: TimeStepParams::default(),
         max_particles: 10_000,

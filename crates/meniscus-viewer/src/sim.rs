@@ -271,6 +271,8 @@ mod tests {
             periodic: [false; 3],
             fluid: Default::default(),
             fluid_blocks: vec![Aabb::new(Vec3::ZERO, Vec3::splat(0.2))],
+            fluid_meshes: Vec::new(),
+            fluid_particles: Vec::new(),
             solver: Default::default(),
             time_step: Default::default(),
             max_particles: 100_000,

@@ -45,6 +45,8 @@ fn small_dam() -> WorldConfig {
         periodic: [false; 3],
         fluid: Default::default(),
         fluid_blocks: vec![Aabb::new(Vec3::ZERO, Vec3::new(0.2, 0.3, 0.2))],
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver: Default::default(),
         time_step: Default::default(),
         max_particles: 1_000_000,

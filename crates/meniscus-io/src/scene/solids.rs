@@ -200,7 +200,7 @@ impl SolidSection {
 }
 
 /// Loads `file` relative to the scene's folder, or from the meshes built into the binary for built-in scenes.
-fn mesh(file: &str, scene_path: Option<&Path>) -> Result<TriangleMesh, String> {
+pub(super) fn mesh(file: &str, scene_path: Option<&Path>) -> Result<TriangleMesh, String> {
     match scene_path {
         Some(scene) => {
             let dir = scene.parent().unwrap_or(Path::new("."));

@@ -20,7 +20,7 @@ const WCSPH_SCENE: &str = r#"{
                      "rotationAxis": [1, 0, 0], "rotationAngle": 0, "isDynamic": false, "isWall": true,
                      "mapInvert": true, "mapResolution": [20, 20, 20] } ],
   "FluidBlocks": [ { "denseMode": 0, "start": [-0.5, 0, -0.5], "end": [0.5, 1, 0.5],
-                     "translation": [-0.4, 0.05, 0], "scale": [0.5, 0.8, 0.9] } ]
+                     "translation": [-0.4, 0.05, 0], "scale": [0.52, 0.8, 0.88] } ]
 }"#;
 
 fn import(text: &str) -> Result<Scene, SceneError> {
@@ -35,10 +35,13 @@ fn wcsph_scene_maps_onto_the_world_config() {
     assert_eq!(w.gravity, Vec3::new(0.0, -9.81, 0.0));
     assert_eq!(w.container, Aabb::new(Vec3::new(-1.0, 0.0, -0.5), Vec3::new(1.0, 2.0, 0.5)));
     assert_eq!(w.fluid, FluidProperties { rest_density: 998.0, viscosity: 0.02 });
-    // scale ⊙ [start, end] + translation.
+    // scale ⊙ [start, end] + translation = [-0.66, -0.14] × [0.05, 0.85] × [-0.44, 0.44], sampled as
+    // SPlisHSPlasH does: round(size / 2r) − 1 = 12, 19, 21 points from min + 2r, i.e. the Meniscus block
+    // [min + r, min + r + 2r·n].
     let b = w.fluid_blocks[0];
-    assert!((b.min - Vec3::new(-0.65, 0.05, -0.45)).abs().max_element() < 1e-6, "{b:?}");
-    assert!((b.max - Vec3::new(-0.15, 0.85, 0.45)).abs().max_element() < 1e-6, "{b:?}");
+    assert!((b.min - Vec3::new(-0.64, 0.07, -0.42)).abs().max_element() < 1e-6, "{b:?}");
+    assert!((b.max - Vec3::new(-0.16, 0.83, 0.42)).abs().max_element() < 1e-6, "{b:?}");
+    assert_eq!(meniscus_sph::lattice::fill_box(&b, 0.02).len(), 12 * 19 * 21);
     assert_eq!(w.time_step.max_dt, 0.004);
     assert!((w.time_step.cfl_factor - 0.2).abs() < 1e-7);
     let SolverConfig::Muller2003(p) = w.solver else { panic!("{:?}", w.solver) };
@@ -109,6 +112,14 @@ fn splishsplash_example_scenes_import_when_available() {
     assert_eq!((p.max_density_error, p.max_divergence_error, p.min_iterations), (0.0005, 0.001, 2));
     let double = crate::load_scene_file(&dir.join("DoubleDamBreak.json")).unwrap();
     assert_eq!(double.world.fluid_blocks.len(), 2);
+    // SPlisHSPlasH's particle counts (its log's "Number of fluid particles").
+    let count = |w: &WorldConfig| w.fluid_blocks.iter().map(|b| meniscus_sph::lattice::fill_box(b, 0.025).len()).sum();
+    assert_eq!((count(&dam.world), count(&double.world)), (6859usize, 4732usize));
+    // `"isDynamic": 1` is a boolean there.
+    let objects = crate::load_scene_file(&dir.join("DamBreakWithObjects.json"));
+    if dir.join("DamBreakWithObjects.json").exists() {
+        assert!(objects.unwrap().warnings.iter().any(|w| w.contains("RigidBodies[1]: dynamic")));
+    }
     let half = 1.55;
     assert_eq!(
         double.world.container,
@@ -170,4 +181,139 @@ fn obstacles_become_static_solids_with_radians_turned_into_degrees() {
     );
     let e = import(&text).unwrap_err().to_string();
     assert!(e.contains("RigidBodies[2].geometryFile") && e.contains("tet.obj"), "{e}");
+}
+
+#[test]
+fn integers_are_booleans_as_in_splishsplash() {
+    use super::reader::json_bool;
+    assert_eq!(json_bool(&serde_json::json!(1)), Some(true));
+    assert_eq!(json_bool(&serde_json::json!(0)), Some(false));
+    assert_eq!(json_bool(&serde_json::json!(-2)), Some(true));
+    assert_eq!(json_bool(&serde_json::json!(false)), Some(false));
+    assert_eq!(json_bool(&serde_json::json!(0.5)), None);
+    assert_eq!(json_bool(&serde_json::json!("true")), None);
+    let ints = WCSPH_SCENE
+        .replace("\"isDynamic\": false, \"isWall\": true", "\"isDynamic\": 0, \"isWall\": 1")
+        .replace("\"mapInvert\": true", "\"mapInvert\": 0")
+        .replace("\"simulationMethod\": 0", "\"simulationMethod\": 4")
+        .replace(
+            "\"WCSPH\": { \"stiffness\": 10000, \"exponent\": 7 }",
+            "\"DFSPH\": { \"enableDivergenceSolver\": 0 }",
+        );
+    let scene = import(&ints).unwrap();
+    assert_eq!(scene.world.container, Aabb::new(Vec3::new(-1.0, 0.0, -0.5), Vec3::new(1.0, 2.0, 0.5)));
+    assert!(!scene.warnings.iter().any(|w| w.contains("dynamic")), "{:?}", scene.warnings);
+    let SolverConfig::Dfsph(p) = scene.world.solver else { panic!("{:?}", scene.world.solver) };
+    assert!(!p.divergence_solve);
+    let dynamic = ints.replace("\"isDynamic\": 0", "\"isDynamic\": 1");
+    let scene = import(&dynamic).unwrap();
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("RigidBodies[0]") && w.contains("dynamic")),
+        "{:?}",
+        scene.warnings
+    );
+    let e = import(&ints.replace("\"isWall\": 1", "\"isWall\": 0.5")).unwrap_err().to_string();
+    assert!(e.contains("RigidBodies[0].isWall") && e.contains("0.5"), "{e}");
+}
+
+#[test]
+fn blocks_hold_splishsplash_lattice_points() {
+    use super::fluid::splishsplash_block;
+    use meniscus_sph::lattice::fill_box;
+    // DamBreakModel.json: a unit block at translation (-1.45, 0.05, 0), r = 0.025: 19 points per axis, the
+    // first one diameter 2r inside the block (SPlisHSPlasH: 6,859; Meniscus's own lattice gave 20³).
+    let b = splishsplash_block([-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5], 0.025).unwrap();
+    let points = fill_box(&b, 0.025);
+    assert_eq!(points.len(), 6859);
+    let bounds = Aabb::from_points(&points).unwrap();
+    assert!((bounds.min - Vec3::new(-1.9, 0.1, -0.45)).abs().max_element() < 1e-5, "{bounds:?}");
+    assert!((bounds.max - Vec3::new(-1.0, 1.0, 0.45)).abs().max_element() < 1e-5, "{bounds:?}");
+    // DoubleDamBreak.json's blocks: 0.7 × 0.75 × 0.7 m, 13 × 14 × 13 points each (4,732 for both).
+    let b = splishsplash_block([0.8, 0.0, 0.8], [1.5, 0.75, 1.5], 0.025).unwrap();
+    assert_eq!(fill_box(&b, 0.025).len(), 13 * 14 * 13);
+    // Two diameters across: round(2) − 1 = 1 point, which SPlisHSPlasH leaves out as an empty block.
+    assert_eq!(splishsplash_block([0.0; 3], [0.1, 1.0, 1.0], 0.025), Err([1, 19, 19]));
+    let thin = WCSPH_SCENE.replace("\"scale\": [0.52, 0.8, 0.88]", "\"scale\": [0.08, 0.8, 0.88]");
+    let e = import(&thin).unwrap_err().to_string();
+    assert!(e.contains("FluidBlocks") && e.contains("non-empty"), "{e}");
+}
+
+/// A scene file in a temporary folder with a cube OBJ and a BGEO particle file beside it.
+fn scene_with_fluid_models(models: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = meniscus_sph::boundary::primitives::box_mesh(Vec3::splat(0.5));
+    std::fs::write(dir.path().join("cube.obj"), crate::scene_write::mesh_to_obj(&cube)).unwrap();
+    let frame = meniscus_sph::Frame {
+        positions: vec![Vec3::new(0.1, 0.0, 0.0), Vec3::new(0.0, 0.05, 0.0)],
+        velocities: vec![Vec3::ZERO; 2],
+        densities: vec![1000.0; 2],
+        pressures: vec![0.0; 2],
+        ..Default::default()
+    };
+    crate::bgeo::write_particles_bgeo(&dir.path().join("drops.bgeo"), &frame, crate::bgeo::BgeoCompression::Gzip)
+        .unwrap();
+    let start = WCSPH_SCENE.find("\"FluidBlocks\"").unwrap();
+    let text = format!("{}\"FluidModels\": [{models}]\n}}", &WCSPH_SCENE[..start]);
+    let path = dir.path().join("scene.json");
+    std::fs::write(&path, text).unwrap();
+    (dir, path)
+}
+
+#[test]
+fn fluid_models_fill_meshes_and_read_particle_files() {
+    let models = r#"{ "particleFile": "cube.obj", "translation": [0, 0.5, 0], "scale": [0.4, 0.4, 0.4],
+        "rotationAxis": [0, 1, 0], "rotationAngle": 1.5707963267948966, "resolutionSDF": [20, 20, 20] },
+      { "particleFile": "drops.bgeo", "translation": [0.5, 0.5, 0], "scale": [2, 2, 2],
+        "rotationAxis": [0, 0, 1], "rotationAngle": 1.5707963267948966 }"#;
+    let (_dir, path) = scene_with_fluid_models(models);
+    let scene = crate::load_scene_file(&path).unwrap();
+    let w = &scene.world;
+    assert!(w.fluid_blocks.is_empty());
+    assert_eq!(w.fluid_meshes.len(), 1);
+    let m = &w.fluid_meshes[0];
+    assert_eq!((m.mesh.triangles.len(), m.transform.scale), (12, Vec3::splat(0.4)));
+    assert!((m.transform.rotation_angle_deg - 90.0).abs() < 1e-4);
+    // 0.4 m edge, 2r = 0.04 m: 10³ voxel centres.
+    assert_eq!(m.fill(w.particle_radius).len(), 1000);
+    // rotation · (2 p) + translation: (0.1, 0, 0) → (0, 0.2, 0) + (0.5, 0.5, 0).
+    assert_eq!(w.fluid_particles.len(), 2);
+    assert!((w.fluid_particles[0] - Vec3::new(0.5, 0.7, 0.0)).abs().max_element() < 1e-6, "{:?}", w.fluid_particles);
+    assert!((w.fluid_particles[1] - Vec3::new(0.4, 0.5, 0.0)).abs().max_element() < 1e-6, "{:?}", w.fluid_particles);
+    let unused = scene.warnings.iter().find(|w| w.starts_with("keys not supported")).cloned().unwrap_or_default();
+    assert!(!unused.contains("FluidModels"), "{unused}");
+    // Written as native [[fluid.meshes]] / [[fluid.particles]] with their files, and read back the same.
+    let native = scene_to_native(&scene, "conv");
+    assert!(native.toml.contains("[[fluid.meshes]]") && native.toml.contains("[[fluid.particles]]"), "{}", native.toml);
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in &native.meshes {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let toml_path = dir.path().join("conv.toml");
+    std::fs::write(&toml_path, &native.toml).unwrap();
+    let again = crate::load_scene_file(&toml_path).unwrap();
+    assert_eq!(again.world, scene.world, "{}", native.toml);
+}
+
+#[test]
+fn unsupported_fluid_models_are_refused_by_key() {
+    for (model, expected) in [
+        (r#"{ "particleFile": "fluid.vtk" }"#, ".vtk files are not supported"),
+        (r#"{ "particleFile": "fluid.ply" }"#, "PLY meshes"),
+        (r#"{ "particleFile": "cube.obj", "invert": 1 }"#, "inverted"),
+        (r#"{ "particleFile": "missing.obj" }"#, "missing.obj"),
+        (r#"{ "translation": [0, 0, 0] }"#, "missing"),
+    ] {
+        let (_dir, path) = scene_with_fluid_models(model);
+        let e = crate::load_scene_file(&path).unwrap_err().to_string();
+        assert!(e.contains("FluidModels[0]") && e.contains(expected), "{model}: {e}");
+    }
+    let (_dir, path) = scene_with_fluid_models(r#"{ "particleFile": "cube.obj", "translation": [5, 0, 0] }"#);
+    let e = crate::load_scene_file(&path).unwrap_err().to_string();
+    assert!(e.contains("fluid.meshes[0]") && e.contains("container"), "{e}");
+}
+
+#[test]
+fn two_dimensional_scenes_are_refused() {
+    let e = import(&WCSPH_SCENE.replace("\"stopAt\": 1.5,", "\"stopAt\": 1.5, \"sim2D\": true,")).unwrap_err();
+    assert!(e.to_string().contains("Configuration.sim2D"), "{e}");
 }

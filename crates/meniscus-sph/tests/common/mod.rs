@@ -16,6 +16,8 @@ pub fn dfsph_config(radius: Real, container: Aabb, blocks: Vec<Aabb>) -> WorldCo
         periodic: [false; 3],
         fluid: FluidProperties::default(),
         fluid_blocks: blocks,
+        fluid_meshes: Vec::new(),
+        fluid_particles: Vec::new(),
         solver: SolverConfig::Dfsph(DfsphParams::default()),
         time_step: TimeStepParams { cfl_factor: 0.4, max_dt: 0.005, ..TimeStepParams::default() },
         max_particles: 1_000_000,
