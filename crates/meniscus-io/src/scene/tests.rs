@@ -227,3 +227,32 @@ fn periodic_axes_are_rejected_at_their_line_when_the_length_does_not_fit() {
     let e = error_of(&GOOD.replace("particle_radius = 0.01", "particle_radius = 0.01\nperiodic = [true, false]"));
     assert!(e.contains("periodic"), "{e}");
 }
+
+#[test]
+fn fluid_meshes_and_particle_files_are_read_relative_to_the_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = meniscus_sph::boundary::primitives::box_mesh(Vec3::splat(0.5));
+    std::fs::write(dir.path().join("cube.obj"), crate::scene_write::mesh_to_obj(&cube)).unwrap();
+    std::fs::write(dir.path().join("drops.ply"), crate::scene_write::points_to_ply(&[Vec3::new(0.1, 0.2, 0.3)]))
+        .unwrap();
+    let base = "format = 1\n[simulation]\nparticle_radius = 0.01\n[container]\nmin = [0.0, 0.0, 0.0]\n\
+                max = [1.0, 1.0, 1.0]\n[fluid]\n";
+    let text = format!(
+        "{base}[[fluid.meshes]]\nfile = \"cube.obj\"\ntranslation = [0.5, 0.5, 0.5]\nscale = [0.2, 0.2, 0.2]\n\
+         [[fluid.particles]]\nfile = \"drops.ply\"\ntranslation = [0.1, 0.0, 0.0]\n"
+    );
+    let path = dir.path().join("scene.toml");
+    std::fs::write(&path, &text).unwrap();
+    let scene = crate::load_scene_file(&path).unwrap();
+    assert!(scene.world.fluid_blocks.is_empty());
+    assert_eq!(scene.world.fluid_meshes[0].fill(0.01).len(), 1000);
+    assert_eq!(scene.world.fluid_particles, vec![Vec3::new(0.2, 0.2, 0.3)]);
+    std::fs::write(&path, text.replace("\"cube.obj\"", "\"nope.obj\"")).unwrap();
+    let e = crate::load_scene_file(&path).unwrap_err().to_string();
+    assert!(e.contains("fluid.meshes[0].file") && e.contains("nope.obj"), "{e}");
+    std::fs::write(&path, text.replace("[0.5, 0.5, 0.5]", "[0.95, 0.5, 0.5]")).unwrap();
+    let e = crate::load_scene_file(&path).unwrap_err().to_string();
+    assert!(e.contains("fluid.meshes[0]") && e.contains("inside the container"), "{e}");
+    std::fs::write(&path, base).unwrap();
+    assert!(crate::load_scene_file(&path).unwrap_err().to_string().contains("[[fluid.blocks]]"));
+}
