@@ -26,8 +26,13 @@ fn convert_writes_a_native_scene_and_warns_about_unused_keys() {
     assert!(text.contains("max = [0.6, 0.4, 0.12]") && text.contains("viscosity = 0.005"), "{text}");
     let check = meniscus(&["check", toml.to_str().unwrap()]);
     assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
-    // 0.16 × 0.32 × 0.12 m at spacing 0.04 m: 4 × 8 × 3 particles.
-    assert!(String::from_utf8_lossy(&check.stdout).contains("96 particles"));
+    // 0.16 × 0.32 × 0.12 m at spacing 0.04 m, sampled as SPlisHSPlasH does (round(size / 0.04) − 1 per axis,
+    // from one spacing inside the faces): 3 × 7 × 2 particles.
+    assert!(
+        String::from_utf8_lossy(&check.stdout).contains("42 particles"),
+        "{}",
+        String::from_utf8_lossy(&check.stdout)
+    );
 }
 
 #[test]
@@ -42,6 +47,6 @@ fn bgeo_frames_are_written_plain_and_gzipped() {
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let first = out_dir.join(format!("tank/particles_00000.{ext}"));
         let points = meniscus_io::bgeo::read_bgeo(&first).unwrap();
-        assert_eq!(points.positions.len(), 96);
+        assert_eq!(points.positions.len(), 42);
     }
 }
