@@ -12,6 +12,8 @@ use crate::config::{invalid, positive};
 use crate::{Aabb, ConfigError, Real, Vec3};
 use rayon::prelude::*;
 
+mod rows;
+
 /// A closed triangle mesh whose inside is initially fluid at rest.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FluidMesh {
@@ -49,22 +51,26 @@ impl FluidMesh {
         self.scaled_bounds().map_or(0, |b| Self::lattice_counts(&b, radius).iter().product())
     }
 
-    /// World positions (m) of the lattice points (spacing 2 · `radius`) inside the mesh. Points beyond the
-    /// bounding box are rejected before the inside test, which runs in parallel.
+    /// World positions (m) of the lattice points (spacing 2 · `radius`) inside the mesh. Each lattice row along x
+    /// is tested at once against the triangles over it (see [`rows`]); rows run in parallel.
     pub fn fill(&self, radius: Real) -> Vec<Vec3> {
         let Some(bounds) = self.scaled_bounds() else { return Vec::new() };
         let local = self.mesh.mapped(|v| v * self.transform.scale);
         let [nx, ny, nz] = Self::lattice_counts(&bounds, radius);
         let spacing = 2.0 * radius;
+        let first = bounds.min + Vec3::splat(radius);
+        let caster = rows::RowCaster::new(&local, [bounds.min.y, bounds.min.z], spacing, [ny, nz]);
         let rotation = self.transform.rotation();
-        (0..nx * ny * nz)
-            .into_par_iter()
-            .filter_map(|index| {
-                let (i, j, k) = (index % nx, (index / nx) % ny, index / (nx * ny));
-                let p = bounds.min + Vec3::splat(radius) + Vec3::new(i as Real, j as Real, k as Real) * spacing;
-                (bounds.contains(p) && local.contains(p)).then(|| rotation * p + self.transform.translation)
-            })
-            .collect()
+        let row = |index: usize| {
+            let (y, z) = (first.y + (index % ny) as Real * spacing, first.z + (index / ny) as Real * spacing);
+            let crossings = if y <= bounds.max.y && z <= bounds.max.z { caster.crossings(y, z) } else { Vec::new() };
+            (0..nx)
+                .map(|i| Vec3::new(first.x + i as Real * spacing, y, z))
+                .filter(|p| p.x <= bounds.max.x && rows::inside(&crossings, p.x))
+                .map(|p| rotation * p + self.transform.translation)
+                .collect::<Vec<_>>()
+        };
+        (0..ny * nz).into_par_iter().flat_map_iter(row).collect()
     }
 
     /// Checks the placement, that the mesh has triangles, and that its placed bounding box lies in
@@ -123,6 +129,39 @@ mod tests {
         assert!((b.min - Vec3::splat(-0.45)).abs().max_element() < 1e-5, "{b:?}");
         assert!((b.max - Vec3::splat(0.45)).abs().max_element() < 1e-5, "{b:?}");
         assert_eq!(fluid.lattice_points(0.05), 11 * 11 * 11);
+    }
+
+    /// The row casting keeps exactly the lattice points that the per-point parity test of
+    /// [`TriangleMesh::contains`] keeps, on a curved mesh turned off the lattice's axes.
+    #[test]
+    fn rows_agree_with_the_per_point_inside_test() {
+        let transform = Transform {
+            translation: Vec3::new(0.1, 0.2, 0.3),
+            rotation_axis: Vec3::new(1.0, 2.0, 0.5),
+            rotation_angle_deg: 37.0,
+            scale: Vec3::new(1.0, 0.6, 0.8),
+        };
+        let mesh = primitives::sphere_mesh(0.3, 0.04);
+        let radius = 0.013;
+        let fluid = FluidMesh { mesh: mesh.clone(), transform };
+        let fast = fluid.fill(radius);
+        let local = mesh.mapped(|v| v * transform.scale);
+        let bounds = Aabb::from_points(&local.vertices).unwrap();
+        let [nx, ny, nz] = FluidMesh::lattice_counts(&bounds, radius);
+        let mut slow = Vec::new();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let p =
+                        bounds.min + Vec3::splat(radius) + Vec3::new(i as Real, j as Real, k as Real) * 2.0 * radius;
+                    if local.contains(p) {
+                        slow.push(transform.rotation() * p + transform.translation);
+                    }
+                }
+            }
+        }
+        assert!(slow.len() > 1000, "{}", slow.len());
+        assert_eq!(fast, slow);
     }
 
     #[test]
