@@ -1,5 +1,5 @@
-//! Import of SPlisHSPlasH JSON scenes (the `Configuration`, `Materials`, `FluidBlocks` and `RigidBodies`
-//! blocks of its scene format) into a [`Scene`]. What maps, and how, is documented in
+//! Import of SPlisHSPlasH JSON scenes (the `Configuration`, `Materials`, `FluidBlocks`, `FluidModels` and
+//! `RigidBodies` blocks of its scene format) into a [`Scene`]. What maps, and how, is documented in
 //! `docs/scene-format.md` ("Importing SPlisHSPlasH scenes"); in short:
 //!
 //! - `particleRadius`, `gravitation`, `stopAt` (→ `end_time`), `dataExportFPS` (→ `fps`) map directly;
@@ -14,7 +14,12 @@
 //! - `density0` → `rest_density`; the viscosity coefficient of the `Standard` (1) and implicit (3–7)
 //!   methods is a kinematic viscosity ν (m²/s) in SPlisHSPlasH and maps to ours unchanged (the
 //!   discretisation differs); XSPH (2) is a dimensionless smoothing factor and is not mapped;
-//! - `FluidBlocks`: box `[scale ⊙ start, scale ⊙ end] + translation`;
+//! - `FluidBlocks`: the particles SPlisHSPlasH samples in the box `[scale ⊙ start, scale ⊙ end] + translation`
+//!   (see `splishsplash/fluid.rs`: the block is shrunk so that Meniscus's lattice holds exactly those points);
+//!   `FluidModels`: an OBJ mesh becomes a `WorldConfig::fluid_meshes` entry filled on SPlisHSPlasH's lattice,
+//!   a `.bgeo` particle file `WorldConfig::fluid_particles`; `sim2D` is refused;
+//! - booleans are read as SPlisHSPlasH reads them (`true`/`false` or an integer, 0 = false; see
+//!   `splishsplash/reader.rs`);
 //! - a `RigidBodies` entry that is a wall box (`isWall` or `mapInvert`, a unit-box geometry, no rotation) is
 //!   the container: `translation ± scale / 2`. Every other rigid body is a static solid: a unit box becomes a
 //!   `box` primitive, any other geometry an OBJ mesh read relative to the scene file, placed by its scale,

@@ -52,7 +52,7 @@ impl FluidMesh {
     }
 
     /// World positions (m) of the lattice points (spacing 2 · `radius`) inside the mesh. Each lattice row along x
-    /// is tested at once against the triangles over it (see [`rows`]); rows run in parallel.
+    /// is tested at once against the triangles over it (`fluid_volume/rows.rs`); rows run in parallel.
     pub fn fill(&self, radius: Real) -> Vec<Vec3> {
         let Some(bounds) = self.scaled_bounds() else { return Vec::new() };
         let local = self.mesh.mapped(|v| v * self.transform.scale);
