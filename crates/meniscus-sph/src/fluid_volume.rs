@@ -47,8 +47,10 @@ impl FluidMesh {
     }
 
     /// An upper bound on the particles [`Self::fill`] creates (the lattice points of the bounding box).
+    /// Saturates instead of overflowing for absurd sizes.
     pub fn lattice_points(&self, radius: Real) -> usize {
-        self.scaled_bounds().map_or(0, |b| Self::lattice_counts(&b, radius).iter().product())
+        let counts = self.scaled_bounds().map_or([0; 3], |b| Self::lattice_counts(&b, radius));
+        counts.iter().fold(1usize, |n, &c| n.saturating_mul(c))
     }
 
     /// World positions (m) of the lattice points (spacing 2 · `radius`) inside the mesh. Each lattice row along x

@@ -158,11 +158,8 @@ fn extension(file: &str) -> String {
 
 /// `file` relative to the scene file's folder (absolute paths unchanged).
 pub(super) fn resolve(file: &str, scene_path: Option<&Path>) -> Result<std::path::PathBuf, String> {
-    if Path::new(file).is_absolute() {
-        return Ok(file.into());
-    }
     // Without a scene file (text given directly) there is no folder to resolve the path against; refusing
-    // also keeps parsing free of file reads.
+    // also keeps parsing text free of file reads.
     let scene = scene_path.ok_or_else(|| format!("cannot load {file}: the scene was not read from a file"))?;
     Ok(scene.parent().unwrap_or(Path::new(".")).join(file))
 }
