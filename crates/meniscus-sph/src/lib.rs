@@ -11,6 +11,7 @@ pub mod boundary;
 pub mod compression;
 pub mod config;
 pub mod error;
+pub mod fluid_volume;
 pub mod frame;
 pub mod kernels;
 pub mod lattice;
@@ -38,6 +39,7 @@ pub use config::{
     WorldConfig,
 };
 pub use error::{ConfigError, SimError};
+pub use fluid_volume::FluidMesh;
 pub use frame::Frame;
 pub use probes::{ForceProbe, HeightProbe, PointProbe, ProbeSet, Probes, Readings};
 pub use state::{StateError, WorldState};
