@@ -13,6 +13,7 @@ pub mod config;
 pub mod emission;
 pub mod emitter;
 pub mod error;
+pub mod fluid_volume;
 pub mod frame;
 pub mod kernels;
 pub mod lattice;
@@ -41,6 +42,7 @@ pub use config::{
 };
 pub use emitter::{Emitter, EmitterShape};
 pub use error::{ConfigError, SimError};
+pub use fluid_volume::FluidMesh;
 pub use frame::Frame;
 pub use probes::{ForceProbe, HeightProbe, PointProbe, ProbeSet, Probes, Readings};
 pub use state::{EmissionState, StateError, WorldState};

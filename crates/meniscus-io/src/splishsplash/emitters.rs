@@ -14,6 +14,7 @@
 //!   ones, the counts are the same). Without reuse the box does nothing in SPlisHSPlasH and is not mapped
 //!   (warned about when given); `maxEmitterParticles` → `max_particles` = the fluid blocks' lattice count plus it.
 
+use super::fluid::ImportedFluid;
 use super::{Keyed, Reader, join, object};
 use meniscus_sph::lattice::lattice_counts;
 use meniscus_sph::{Aabb, Emitter, EmitterShape, Real, Transform, Vec3};
@@ -28,8 +29,14 @@ pub(super) struct Flow {
     pub(super) max_particles: Option<usize>,
 }
 
-/// Reads `Emitters` and the emitter keys of `Materials[0]` for particles of `radius` (m) and the fluid `blocks`.
-pub(super) fn flow(root: &Map<String, Value>, r: &mut Reader, radius: Real, blocks: &[Aabb]) -> Result<Flow, Keyed> {
+/// Reads `Emitters` and the emitter keys of `Materials[0]` for particles of `radius` (m) and the initial
+/// `fluid` (its blocks' and listed particles count towards `max_particles`; the meshes' fill is not counted).
+pub(super) fn flow(
+    root: &Map<String, Value>,
+    r: &mut Reader,
+    radius: Real,
+    fluid: &ImportedFluid,
+) -> Result<Flow, Keyed> {
     let mut out = Flow::default();
     if let Some(list) = r.get(root, "", "Emitters") {
         let list = list.as_array().ok_or(("Emitters".to_string(), "expected an array".to_string()))?;
@@ -66,7 +73,8 @@ pub(super) fn flow(root: &Map<String, Value>, r: &mut Reader, radius: Real, bloc
         (None, _) => {}
     }
     if let Some(extra) = r.number(m, path, "maxEmitterParticles")? {
-        let initial: usize = blocks.iter().map(|b| lattice_counts(b, radius).iter().product::<usize>()).sum();
+        let blocks = fluid.blocks.iter().map(|b| lattice_counts(b, radius).iter().product::<usize>());
+        let initial = blocks.sum::<usize>() + fluid.particles.len();
         out.max_particles = Some(initial + extra.max(0.0) as usize);
     }
     Ok(out)
@@ -153,11 +161,23 @@ mod tests {
         let reuse = SCENE.replace("\"emitterReuseParticles\": false", "\"emitterReuseParticles\": true");
         let reused = parse_splishsplash_scene(&reuse, "e.json", "e", None).unwrap().world.domain;
         assert_eq!(reused.map(|d| (d.min, d.max)), Some((Vec3::new(-2.0, -2.5, -2.0), Vec3::new(1.0, 4.0, 2.0))));
-        // The block holds 35 × 4 × 20 lattice cells.
-        assert_eq!(w.max_particles, 35 * 4 * 20 + 8000);
+        // The initial fluid plus maxEmitterParticles.
+        let initial = meniscus_sph::World::new(w.clone()).unwrap().particle_count();
+        assert_eq!(w.max_particles, initial + 8000);
         assert!(scene.warnings.iter().all(|m| !m.contains("Emitters")), "{:?}", scene.warnings);
         let again = parse_scene(&scene_to_native(&scene, "e").toml, "converted", "e", None).unwrap();
         assert_eq!(again.world, scene.world);
+    }
+
+    #[test]
+    fn a_scene_with_emitters_needs_no_fluid_blocks() {
+        let text = SCENE.replace(r#"[ { "start": [-1.25, 0.0, -0.5], "end": [0.5, 0.2, 0.5] } ]"#, "[]");
+        let scene = parse_splishsplash_scene(&text, "e.json", "e", None).unwrap();
+        assert!(scene.world.fluid_blocks.is_empty() && scene.world.emitters.len() == 2);
+        assert_eq!(scene.world.max_particles, 8000);
+        let none = text.replace(r#""Emitters": ["#, r#""Emitters": [], "Unused": ["#);
+        let e = parse_splishsplash_scene(&none, "e.json", "e", None).unwrap_err().to_string();
+        assert!(e.contains("FluidBlocks"), "{e}");
     }
 
     #[test]
