@@ -32,10 +32,7 @@ pub type CachedMaps = (Vec<VolumeMap>, CacheReport, Option<String>);
 /// The volume maps of `config` (in [`World::map_requests`] order), read from `dir` where a valid file exists and
 /// built (then written there) otherwise; `None` when the world has no volume maps. A cache that cannot be
 /// written only costs the next run the build: the error is returned beside the maps as a warning.
-pub fn load_or_build(
-    config: &WorldConfig,
-    dir: &Path,
-) -> Result<Option<CachedMaps>, ConfigError> {
+pub fn load_or_build(config: &WorldConfig, dir: &Path) -> Result<Option<CachedMaps>, ConfigError> {
     let Some((requests, spacing)) = World::map_requests(config) else { return Ok(None) };
     let context = map_context(config.particle_radius);
     let mut report = CacheReport::default();

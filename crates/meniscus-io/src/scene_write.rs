@@ -143,6 +143,9 @@ fn write_solid(t: &mut String, solid: &Solid, mesh_file: Option<&str>) {
     if !solid.no_slip {
         let _ = writeln!(t, "boundary = \"free_slip\"");
     }
+    if solid.inside {
+        let _ = writeln!(t, "inside = true");
+    }
     match &solid.motion {
         SolidMotion::Static => {}
         SolidMotion::Dynamic { density } => {
@@ -226,6 +229,12 @@ fn scene_to_toml(scene: &Scene) -> String {
         let _ = write!(t, "\n[[fluid.blocks]]\n{}", boxed(b));
     }
     write_solver(&mut t, &w.solver, w.fluid.viscosity);
+    if let SolverConfig::Dfsph(meniscus_sph::DfsphParams {
+        boundary: meniscus_sph::BoundaryModel::VolumeMaps(m), ..
+    }) = &w.solver
+    {
+        let _ = writeln!(t, "\n[boundary]\nmethod = \"volume_map\"\nmap_spacing = {}", num(m.spacing));
+    }
     t
 }
 

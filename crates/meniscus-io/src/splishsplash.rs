@@ -24,7 +24,10 @@
 //!   the container: `translation ± scale / 2`. Every other rigid body is a static solid: a unit box becomes a
 //!   `box` primitive, any other geometry an OBJ mesh read relative to the scene file, placed by its scale,
 //!   rotation (`rotationAngle` in radians → degrees) and translation. Dynamic bodies are kept static, with a
-//!   warning (animated and dynamic solids are a later issue).
+//!   warning (animated and dynamic solids are a later issue). A `mapInvert` body that is not an unrotated unit
+//!   box is a solid seen from inside (`inside = true`: a bowl, a rotated tank), and the container box its bounds;
+//! - `boundaryHandlingMethod` 0 (Akinci particles) → boundary particles, 1 and 2 (density and volume maps, 2 the
+//!   most examples) → volume maps (needed, and used with a warning, for a mapInvert mesh); absent → particles.
 //!
 //! Every key that is not used is listed in [`Scene::warnings`]; nothing is dropped silently.
 
@@ -32,8 +35,8 @@ use crate::scene::Scene;
 use crate::scene_error::{Location, SceneError};
 use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::{
-    Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, Solid, SolidMotion, SolidShape, SolverConfig,
-    TimeStepParams, Transform, Vec3, WorldConfig,
+    Aabb, BoundaryModel, DfsphParams, FluidProperties, Muller2003Params, Real, Solid, SolidMotion, SolidShape,
+    SolverConfig, TimeStepParams, Transform, Vec3, VolumeMapParams, WorldConfig,
 };
 use reader::{Keyed, Reader, join, object};
 use serde_json::{Map, Value};
@@ -97,8 +100,9 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
     let fps = r.number(config, "Configuration", "dataExportFPS")?.unwrap_or(DEFAULT_EXPORT_FPS);
     let time_step = time_step(config, r)?;
     let fluid = material(root, r)?;
-    let solver = solver(config, fluid.rest_density, r)?;
+    let mut solver = solver(config, fluid.rest_density, r)?;
     let (container, solids) = rigid_bodies(root, r, path.as_deref())?;
+    let container = boundary_model(config, r, &mut solver, container, &solids)?;
     let imported = fluid::fluid(root, r, radius_f64, path.as_deref())?;
     let world = WorldConfig {
         particle_radius: radius,
@@ -228,17 +232,57 @@ fn material(root: &Map<String, Value>, r: &mut Reader) -> Result<FluidProperties
     Ok(FluidProperties { rest_density, viscosity })
 }
 
-/// The container (the first wall box among the rigid bodies) and the other rigid bodies as static solids.
+/// `boundaryHandlingMethod` 0 (Akinci 2012 particles) → boundary particles; 1 (Koschier & Bender 2017 density
+/// maps) and 2 (Bender et al. 2019 volume maps) → Meniscus's volume maps. A `mapInvert` mesh (the container
+/// seen from inside) needs maps: it gets them, with a warning, whatever the method. Returns the container box:
+/// the wall box, else the inside solids' bounds.
+fn boundary_model(
+    config: &Map<String, Value>,
+    r: &mut Reader,
+    solver: &mut SolverConfig,
+    container: Option<Aabb>,
+    solids: &[Solid],
+) -> Result<Aabb, Keyed> {
+    let method = r.number(config, "Configuration", "boundaryHandlingMethod")?.unwrap_or(0.0) as i64;
+    let inside = solids.iter().any(|s| s.inside);
+    let SolverConfig::Dfsph(p) = solver else {
+        if inside {
+            return Err(("RigidBodies".into(), "a mapInvert mesh container needs simulationMethod 4 (DFSPH)".into()));
+        }
+        return container.ok_or_else(|| ("RigidBodies".into(), "no wall box to use as the container".into()));
+    };
+    let maps = match method {
+        0 if inside => {
+            r.warnings.push("boundaryHandlingMethod 0 with a mapInvert mesh container: volume maps are used".into());
+            true
+        }
+        0 => false,
+        1 | 2 => true,
+        m => return Err(("Configuration.boundaryHandlingMethod".into(), format!("method {m} is not 0, 1 or 2"))),
+    };
+    let walls = container.is_some() && !inside;
+    if maps {
+        p.boundary =
+            BoundaryModel::VolumeMaps(VolumeMapParams { container_walls: walls, ..VolumeMapParams::default() });
+    }
+    let hull = solids
+        .iter()
+        .filter(|s| s.inside)
+        .filter_map(|s| Aabb::from_points(&s.world_mesh(0.01).vertices))
+        .reduce(|a, b| Aabb::new(a.min.min(b.min), a.max.max(b.max)));
+    container
+        .or(hull)
+        .ok_or_else(|| ("RigidBodies".into(), "no wall box (isWall or mapInvert) to use as the container".into()))
+}
+
+/// The container (the first wall box among the rigid bodies) and the other rigid bodies as static solids; a
+/// `mapInvert` body that is not an unrotated unit box becomes a solid seen from inside.
 fn rigid_bodies(
     root: &Map<String, Value>,
     r: &mut Reader,
     scene_path: Option<&std::path::Path>,
-) -> Result<(Aabb, Vec<Solid>), Keyed> {
-    let missing = || {
-        let message = "no wall box (isWall or mapInvert, UnitBox geometry) to use as the container";
-        ("RigidBodies".to_string(), message.to_string())
-    };
-    let bodies = r.get(root, "", "RigidBodies").ok_or_else(missing)?;
+) -> Result<(Option<Aabb>, Vec<Solid>), Keyed> {
+    let Some(bodies) = r.get(root, "", "RigidBodies") else { return Ok((None, Vec::new())) };
     let list = bodies.as_array().ok_or(("RigidBodies".to_string(), "expected an array".to_string()))?;
     let (mut container, mut solids) = (None, Vec::new());
     for (i, body) in list.iter().enumerate() {
@@ -257,26 +301,21 @@ fn rigid_bodies(
             rotation_angle_deg: r.number(b, &path, "rotationAngle")?.unwrap_or(0.0).to_degrees(),
             scale: r.vec3(b, &path, "scale")?.unwrap_or(Vec3::ONE),
         };
-        if (is_wall || inverted) && unit_box && container.is_none() {
-            let turns = transform.rotation_angle_deg / 360.0;
-            if (turns - turns.round()).abs() > 1e-6 {
-                return Err((join(&path, "rotationAngle"), "a rotated container is not supported".into()));
-            }
+        let turns = transform.rotation_angle_deg / 360.0;
+        let unrotated = (turns - turns.round()).abs() <= 1e-6;
+        if (is_wall || inverted) && unit_box && unrotated && container.is_none() {
             let half = 0.5 * transform.scale.abs();
             container = Some(Aabb::new(transform.translation - half, transform.translation + half));
             continue;
-        }
-        if inverted {
-            r.warnings.push(format!("{path}: mapInvert on an obstacle is not supported; its outside is solid"));
         }
         let shape = if unit_box {
             SolidShape::Box { half_extents: Vec3::splat(0.5) }
         } else {
             SolidShape::Mesh(fluid::rigid_mesh(&geometry, scene_path).map_err(|m| (join(&path, "geometryFile"), m))?)
         };
-        solids.push(Solid { shape, transform, motion: SolidMotion::Static, no_slip: true, inside: false });
+        solids.push(Solid { shape, transform, motion: SolidMotion::Static, no_slip: true, inside: inverted });
     }
-    Ok((container.ok_or_else(missing)?, solids))
+    Ok((container, solids))
 }
 
 mod fluid;

@@ -80,9 +80,10 @@ fn refusals_name_the_key() {
     let pcisph = WCSPH_SCENE.replace("\"simulationMethod\": 0", "\"simulationMethod\": 1");
     let e = import(&pcisph).unwrap_err().to_string();
     assert!(e.contains("Configuration.simulationMethod") && e.contains("not supported"), "{e}");
+    // A rotated wall box is a container mesh seen from inside: volume maps, which WCSPH does not have.
     let rotated = WCSPH_SCENE.replace("\"rotationAngle\": 0", "\"rotationAngle\": 0.3");
     let e = import(&rotated).unwrap_err().to_string();
-    assert!(e.contains("RigidBodies[0].rotationAngle"), "{e}");
+    assert!(e.contains("RigidBodies") && e.contains("DFSPH"), "{e}");
     let no_walls = WCSPH_SCENE
         .replace("\"isWall\": true", "\"isWall\": false")
         .replace("\"mapInvert\": true", "\"mapInvert\": false");

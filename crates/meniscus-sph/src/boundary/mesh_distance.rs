@@ -4,7 +4,7 @@
 //! the angle weighted pseudonormal", IEEE TVCG 11(3)), which is correct for any closed, consistently wound mesh.
 //!
 //! [`ClosedMesh::new`] welds coincident vertices and rejects meshes the sign would be wrong for: open edges,
-//! edges shared by more than two triangles, inconsistent winding, inward normals.
+//! inconsistent winding, inward normals.
 
 use super::TriangleMesh;
 use crate::{Real, Vec3};
@@ -18,9 +18,6 @@ pub enum MeshError {
         "the mesh is open: {0} edges belong to one triangle only (close the holes, e.g. in Blender: Select > All by Trait > Non Manifold, then fill)"
     )]
     Open(usize),
-    /// Edges used by three or more triangles.
-    #[error("the mesh is not a manifold: {0} edges are shared by three or more triangles")]
-    NonManifold(usize),
     /// Neighbouring triangles wound in opposite senses.
     #[error(
         "the mesh's triangles are not consistently wound: {0} edges are traversed twice in the same direction (recalculate the normals)"
@@ -122,6 +119,12 @@ impl ClosedMesh {
         Ok(Self { triangles: tris.iter().map(corners).collect(), normals, volume })
     }
 
+    /// The plane of triangle `t`: unit normal and offset n·x (m).
+    pub(crate) fn plane(&self, t: usize) -> (Vec3, Real) {
+        let n = self.normals[t].face;
+        (n, n.dot(self.triangles[t][0]))
+    }
+
     /// Squared distance (m²) from `p` to triangle `t` and the sign of `p`'s side of the mesh (+1 outside).
     #[inline]
     pub(crate) fn signed_distance_sq_to(&self, t: usize, p: Vec3) -> (Real, Real) {
@@ -174,7 +177,7 @@ fn weld(mesh: &TriangleMesh) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     (vertices, tris)
 }
 
-/// Every edge must be used by exactly two triangles, once in each direction.
+/// Every edge must be used by at least two triangles, and an edge of two triangles once in each direction.
 fn check_edges(tris: &[[u32; 3]]) -> Result<(), MeshError> {
     let mut uses: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
     for t in tris {
@@ -184,19 +187,20 @@ fn check_edges(tris: &[[u32; 3]]) -> Result<(), MeshError> {
             if a < b { e.0 += 1 } else { e.1 += 1 }
         }
     }
-    let (mut open, mut crowded, mut flipped) = (0, 0, 0);
+    let (mut open, mut flipped) = (0, 0);
     for &(forward, backward) in uses.values() {
         match forward + backward {
             1 => open += 1,
             2 if forward != 1 => flipped += 1,
             2 => {}
-            _ => crowded += 1,
+            _ => {}
         }
     }
+    // Edges shared by more than two triangles (meshes touching themselves along an edge, as some scanned models
+    // do, e.g. SPlisHSPlasH's Dragon_50k.obj: 16 edges) are accepted: their pseudonormal sums every adjacent
+    // face, which keeps the sign right except right at such an edge.
     if open > 0 {
         Err(MeshError::Open(open))
-    } else if crowded > 0 {
-        Err(MeshError::NonManifold(crowded))
     } else if flipped > 0 {
         Err(MeshError::InconsistentWinding(flipped))
     } else {

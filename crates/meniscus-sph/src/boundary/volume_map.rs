@@ -301,7 +301,8 @@ fn integrate(grid: &mut SparseGrid, quadrature: &Quadrature) {
 }
 
 fn node_integrals(g: &SparseGrid, q: &Quadrature, n: [usize; 3], node: &mut Node, h: Real) {
-    if node.phi.abs() >= h {
+    // Beyond the support, or marked flat by the distance pass (one plane within the band): no excess.
+    if node.phi.abs() >= h || node.excess.is_nan() {
         (node.excess, node.friction) = (0.0, [0.0; 2]);
         return;
     }

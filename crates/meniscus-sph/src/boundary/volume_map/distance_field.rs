@@ -87,6 +87,14 @@ fn block_distances(
                 (tl - hi).max(lo - th).max(Vec3::ZERO).length_squared() <= band * band
             })
             .collect();
+        // Only one plane within the band: the octant's nodes see a flat wall (marked for the integration).
+        let flat = candidates.first().is_some_and(|&t0| {
+            let (n0, d0) = mesh.plane(t0 as usize);
+            candidates.iter().all(|&t| {
+                let (n, d) = mesh.plane(t as usize);
+                n.dot(n0) > 1.0 - 1e-6 && (d - d0).abs() < 1e-6 * (1.0 + d0.abs())
+            })
+        });
         for dz in 0..half {
             for dy in 0..half {
                 for dx in 0..half {
@@ -102,7 +110,11 @@ fn block_distances(
                             (best, sign) = (d2, s);
                         }
                     }
-                    nodes[SparseGrid::local(n)].phi = sign * best.sqrt();
+                    let node = &mut nodes[SparseGrid::local(n)];
+                    node.phi = sign * best.sqrt();
+                    if flat {
+                        node.excess = Real::NAN;
+                    }
                 }
             }
         }
