@@ -26,8 +26,9 @@
 //!   rotation (`rotationAngle` in radians → degrees) and translation. Dynamic bodies are kept static, with a
 //!   warning (animated and dynamic solids are a later issue). A `mapInvert` body that is not an unrotated unit
 //!   box is a solid seen from inside (`inside = true`: a bowl, a rotated tank), and the container box its bounds;
-//! - `boundaryHandlingMethod` 0 (Akinci particles) → boundary particles, 1 and 2 (density and volume maps, 2 the
-//!   most examples) → volume maps (needed, and used with a warning, for a mapInvert mesh); absent → particles.
+//! - `boundaryHandlingMethod` 0 (Akinci particles) → boundary particles, 1 and 2 (density and volume maps; 2 in
+//!   most examples) → volume maps (needed, and used with a warning, for a mapInvert mesh); 3 (Nogina & Sellan
+//!   2026, not implemented) → volume maps with a warning; absent → particles.
 //!
 //! - `Emitters` and the emitter keys of `Materials[0]` → `[[emitters]]`, `[domain]` and `max_particles` (see
 //!   [`emitters`]).
@@ -274,7 +275,14 @@ fn boundary_model(
         }
         0 => false,
         1 | 2 => true,
-        m => return Err(("Configuration.boundaryHandlingMethod".into(), format!("method {m} is not 0, 1 or 2"))),
+        3 => {
+            r.warnings.push(
+                "boundaryHandlingMethod 3 (Nogina & Sellan 2026) is not implemented: volume maps (method 2) are used"
+                    .into(),
+            );
+            true
+        }
+        m => return Err(("Configuration.boundaryHandlingMethod".into(), format!("method {m} is not 0, 1, 2 or 3"))),
     };
     let walls = container.is_some() && !inside;
     if maps {
