@@ -103,7 +103,8 @@ def run_meniscus(scene, out, stop_at):
                           "--fps", str(FPS), "--format", "bgeo", "--threads", THREADS],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
-    frames = sorted(next(out.iterdir()).glob("particles_*.bgeo"))
+    # The run's folder holds the frames' folder and the volume-map cache (volume_maps/).
+    frames = sorted(out.glob("*/particles_*.bgeo"))
     return [positions(f) for f in frames]
 
 

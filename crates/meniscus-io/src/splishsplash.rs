@@ -26,9 +26,10 @@
 //!   rotation (`rotationAngle` in radians → degrees) and translation. Dynamic bodies are kept static, with a
 //!   warning (animated and dynamic solids are a later issue). A `mapInvert` body that is not an unrotated unit
 //!   box is a solid seen from inside (`inside = true`: a bowl, a rotated tank), and the container box its bounds;
-//! - `boundaryHandlingMethod` 0 (Akinci particles) → boundary particles, 1 and 2 (density and volume maps; 2 in
-//!   most examples) → volume maps (needed, and used with a warning, for a mapInvert mesh); 3 (Nogina & Sellan
-//!   2026, not implemented) → volume maps with a warning; absent → particles.
+//! - `boundaryHandlingMethod` 0 (Akinci particles) and absent → boundary particles; 1, 2 (density and volume
+//!   maps; 2 in most examples) and 3 (Nogina & Sellan 2026, not implemented) → volume maps when the scene has a
+//!   mesh solid or a mapInvert mesh container (with 0 too, warned), boundary particles for scenes of boxes
+//!   (warned; measured faster there and closer to SPlisHSPlasH, docs/validation.md "Volume maps").
 //!
 //! - `Emitters` and the emitter keys of `Materials[0]` → `[[emitters]]`, `[domain]` and `max_particles` (see
 //!   [`emitters`]).
@@ -268,19 +269,31 @@ fn boundary_model(
         }
         return container.ok_or_else(|| ("RigidBodies".into(), "no wall box to use as the container".into()));
     };
+    // Maps where they are measured to be better (meshes: DamBreakModelDragons builds in 15 s against 183 s) or
+    // needed (a container seen from inside); boxes keep boundary particles, whose walls are tables and which
+    // agree better with SPlisHSPlasH on DoubleDamBreak (docs/validation.md, "Volume maps").
+    let meshes = solids.iter().any(|s| matches!(s.shape, SolidShape::Mesh(_)));
     let maps = match method {
         0 if inside => {
             r.warnings.push("boundaryHandlingMethod 0 with a mapInvert mesh container: volume maps are used".into());
             true
         }
         0 => false,
-        1 | 2 => true,
-        3 => {
-            r.warnings.push(
-                "boundaryHandlingMethod 3 (Nogina & Sellan 2026) is not implemented: volume maps (method 2) are used"
-                    .into(),
-            );
+        1..=3 if inside || meshes => {
+            if method == 3 {
+                r.warnings.push(
+                    "boundaryHandlingMethod 3 (Nogina & Sellan 2026) is not implemented: volume maps are used".into(),
+                );
+            }
             true
+        }
+        1..=3 => {
+            r.warnings.push(format!(
+                "boundaryHandlingMethod {method} on a scene of boxes: boundary particles are used (measured faster \
+                 here and closer to SPlisHSPlasH; [boundary] method = \"volume_map\" after `meniscus convert` \
+                 for maps)"
+            ));
+            false
         }
         m => return Err(("Configuration.boundaryHandlingMethod".into(), format!("method {m} is not 0, 1, 2 or 3"))),
     };
