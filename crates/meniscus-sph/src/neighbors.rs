@@ -623,4 +623,4 @@ pub fn z_order_permutation_into(
 
 mod periodic;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -16,9 +16,7 @@ use crate::solver::muller2003::solids::MullerSolids;
 use crate::solver::{Environment, FluidNeighbors, Solver, StepReport};
 use crate::state::{StateError, WorldState};
 use crate::stats::{ParticleScan, StepStats};
-use crate::{
-    BoundaryModel, DfsphParams, Frame, Real, Solid, SolverConfig, TriangleMesh, Vec3, VolumeMapParams, WorldConfig,
-};
+use crate::{BoundaryModel, DfsphParams, Frame, Real, Solid, SolverConfig, TriangleMesh, Vec3, WorldConfig};
 use rayon::prelude::*;
 
 /// A fluid simulation: build it from a [`WorldConfig`], call [`World::step`], read [`World::frame`].
@@ -99,7 +97,7 @@ impl World {
             SolverConfig::Dfsph(p) => {
                 let boundary = match p.boundary {
                     BoundaryModel::Particles => particle_boundary(&config, &mut positions)?,
-                    BoundaryModel::VolumeMaps(m) => map_boundary(&config, m, maps, &mut positions)?,
+                    BoundaryModel::VolumeMaps(_) => map_boundary(&config, maps, &mut positions)?,
                 };
                 let moving = MovingBoundary::build(
                     &config.solids,
@@ -481,17 +479,15 @@ fn particle_boundary(config: &WorldConfig, positions: &mut Vec<Vec3>) -> Result<
 /// least r·(1 − 10⁻³) from every map's surface and, like the particle boundary, against the moving solids.
 fn map_boundary(
     config: &WorldConfig,
-    params: VolumeMapParams,
     prebuilt: Option<Vec<VolumeMap>>,
     positions: &mut Vec<Vec3>,
 ) -> Result<BoundaryParticles, ConfigError> {
     let r = config.particle_radius;
     let fixed: Vec<Solid> = config.solids.iter().filter(|s| !s.is_moving()).cloned().collect();
-    let container = params.container_walls.then_some(&config.container);
-    let requests = StaticMaps::requests(container, &fixed, r);
+    let (requests, spacing) = World::map_requests(config).expect("a configuration with volume maps");
     let maps = match prebuilt {
         Some(maps) => maps,
-        None => StaticMaps::build(&requests, &map_context(r), params.spacing * 4.0 * r)?,
+        None => StaticMaps::build(&requests, &map_context(r), spacing)?,
     };
     let maps = StaticMaps::new(&requests, maps, config.fluid.rest_density);
     let moving: Vec<Solid> = config.solids.iter().filter(|s| s.is_moving()).cloned().collect();

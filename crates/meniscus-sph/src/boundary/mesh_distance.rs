@@ -273,15 +273,8 @@ mod tests {
     #[test]
     fn sphere_sign_is_right_on_both_sides_of_every_feature() {
         let mesh = ClosedMesh::new(&sphere_mesh(0.3, 0.02)).unwrap();
-        let mut seed = 0x9E37_79B9u32;
-        for _ in 0..400 {
-            let mut next = || {
-                seed ^= seed << 13;
-                seed ^= seed >> 17;
-                seed ^= seed << 5;
-                seed as Real / u32::MAX as Real * 2.0 - 1.0
-            };
-            let p = Vec3::new(next(), next(), next()) * 0.5;
+        let cube = crate::Aabb::new(Vec3::splat(-0.5), Vec3::splat(0.5));
+        for p in crate::neighbors::tests::random_points(400, 0x9E37_79B9, cube) {
             let want = p.length() - 0.3;
             if want.abs() < 0.005 {
                 continue;

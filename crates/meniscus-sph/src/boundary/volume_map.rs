@@ -23,8 +23,9 @@ use quadrature::Quadrature;
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// Node spacing of a map in kernel supports, unless a scene asks otherwise: the measured interpolation error of
-/// V against a plane's exact volume is in `tests::plane_volume_matches_the_analytic_integral`.
+/// Node spacing of a map in kernel supports (h/4 = r), unless a scene asks otherwise: flat faces are exact at
+/// any spacing (`tests::flat_faces_read_the_lattice_wall_and_the_integrals_are_exact`); parts need about two
+/// nodes across (`tests::a_part_thinner_than_the_grid_is_refused_and_a_finer_grid_takes_it`).
 pub const DEFAULT_SPACING_IN_SUPPORTS: Real = 0.25;
 
 /// A static solid's volume map.

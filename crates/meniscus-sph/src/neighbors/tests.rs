@@ -3,7 +3,7 @@
 use super::*;
 
 /// A small deterministic generator (xorshift), so the test needs no crate.
-pub(super) fn random_points(n: usize, seed: u64, domain: Aabb) -> Vec<Vec3> {
+pub(crate) fn random_points(n: usize, seed: u64, domain: Aabb) -> Vec<Vec3> {
     let mut s = seed;
     let mut next = || {
         s ^= s << 13;
