@@ -133,6 +133,10 @@ pub fn advice(solver: &SolverConfig, time_step: &TimeStepParams, max_speed: Real
              time_step.max_dt (now {max_dt} s).",
             p.max_density_error, p.max_iterations
         ),
+        SolverConfig::Flip(p) => format!(
+            "Lower solver.flip.pressure_tolerance (now {}) or raise solver.flip.max_pressure_iterations (now {}).",
+            p.pressure_tolerance, p.max_pressure_iterations
+        ),
     }
 }
 

@@ -77,6 +77,8 @@ pub enum SolverConfig {
     Muller2003(Muller2003Params),
     /// Divergence-free SPH of Bender & Koschier 2015/2017 with Akinci 2012 boundary particles (the default).
     Dfsph(DfsphParams),
+    /// A grid solver: FLIP (Zhu & Bridson 2005) or APIC (Jiang et al. 2015) on a MAC grid.
+    Flip(FlipParams),
 }
 
 impl Default for SolverConfig {
@@ -157,6 +159,62 @@ impl Default for DfsphParams {
             boundary_viscosity: 0.0,
             boundary: BoundaryModel::Particles,
         }
+    }
+}
+
+/// The particle–grid transfer of the grid solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FlipTransfer {
+    /// FLIP/PIC blend (Zhu & Bridson 2005, "Animating sand as a fluid"): particles take `flip_ratio` of the grid's
+    /// velocity change and `1 − flip_ratio` of the grid velocity.
+    #[default]
+    Flip,
+    /// The affine particle-in-cell transfer (Jiang, Schroeder, Selle, Teran & Stomakhin 2015, "The affine
+    /// particle-in-cell method"): each particle carries an affine velocity matrix C, no FLIP delta.
+    Apic,
+}
+
+/// Parameters of the grid solver (`solver.method = "flip"` or `"apic"`): a staggered MAC grid over the container,
+/// eight marker particles per fluid cell, pressure by a MIC(0)-preconditioned conjugate-gradient Poisson solve
+/// with ghost-fluid free surfaces (Gibou et al. 2002, Enright et al. 2003) and cut-cell solid faces (Batty,
+/// Bertails & Bridson 2007).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlipParams {
+    /// FLIP or APIC.
+    pub transfer: FlipTransfer,
+    /// Grid cell size (m); `None`: two particle radii (one SPH lattice spacing of the same scene).
+    pub cell_size: Option<Real>,
+    /// FLIP share of the velocity update (dimensionless, 0 = PIC, 1 = pure FLIP); unused by APIC.
+    pub flip_ratio: Real,
+    /// Time step as the number of cells the fastest particle may cross per step (dimensionless).
+    pub cfl_cells: Real,
+    /// Largest step (s). The grid solver's own cap: `time_step.max_dt` is the SPH solvers'.
+    pub max_dt: Real,
+    /// Stop the pressure solve when the largest cell divergence times dt is below this fraction of a cell
+    /// volume per step (dimensionless).
+    pub pressure_tolerance: Real,
+    /// Most conjugate-gradient iterations per step.
+    pub max_pressure_iterations: u32,
+}
+
+impl Default for FlipParams {
+    fn default() -> Self {
+        Self {
+            transfer: FlipTransfer::Flip,
+            cell_size: None,
+            flip_ratio: 0.95,
+            cfl_cells: 3.0,
+            max_dt: 0.01,
+            pressure_tolerance: 1.0e-5,
+            max_pressure_iterations: 400,
+        }
+    }
+}
+
+impl FlipParams {
+    /// The cell size (m) for particles of `radius` (m).
+    pub fn cell_size_for(&self, radius: Real) -> Real {
+        self.cell_size.unwrap_or(2.0 * radius)
     }
 }
 
@@ -279,6 +337,7 @@ impl WorldConfig {
         match &self.solver {
             SolverConfig::Muller2003(p) => validate_muller(p),
             SolverConfig::Dfsph(p) => validate_dfsph(p),
+            SolverConfig::Flip(p) => validate_flip(p, self),
         }
     }
 
@@ -317,12 +376,13 @@ impl WorldConfig {
     fn validate_boundary_model(&self) -> Result<(), ConfigError> {
         let maps =
             matches!(self.solver, SolverConfig::Dfsph(DfsphParams { boundary: BoundaryModel::VolumeMaps(_), .. }));
+        let grid = matches!(self.solver, SolverConfig::Flip(_));
         if let Some(i) = self.solids.iter().position(|s| s.inside) {
-            if !maps {
+            if !maps && !grid {
                 return Err(invalid(
                     &format!("solids[{i}].inside"),
                     true,
-                    "a solid seen from inside needs [boundary] method = \"volume_map\" (and solver.method = \"dfsph\")",
+                    "a solid seen from inside needs [boundary] method = \"volume_map\" (and solver.method = \"dfsph\"), or solver.method = \"flip\"",
                 ));
             }
             if self.solids[i].is_moving() {
@@ -357,6 +417,7 @@ impl WorldConfig {
         match &self.solver {
             SolverConfig::Muller2003(p) => p.support_factor * self.particle_radius,
             SolverConfig::Dfsph(_) => 4.0 * self.particle_radius,
+            SolverConfig::Flip(p) => p.cell_size_for(self.particle_radius),
         }
     }
 
@@ -455,6 +516,50 @@ fn validate_dfsph(p: &DfsphParams) -> Result<(), ConfigError> {
     }
     if !(p.boundary_viscosity.is_finite() && p.boundary_viscosity >= 0.0) {
         return Err(invalid("solver.dfsph.boundary_viscosity", p.boundary_viscosity, "a finite number ≥ 0 (m²/s)"));
+    }
+    Ok(())
+}
+
+fn validate_flip(p: &FlipParams, config: &WorldConfig) -> Result<(), ConfigError> {
+    if let Some(dx) = p.cell_size {
+        positive("solver.flip.cell_size", dx)?;
+    }
+    if !(p.flip_ratio.is_finite() && (0.0..=1.0).contains(&p.flip_ratio)) {
+        return Err(invalid("solver.flip.flip_ratio", p.flip_ratio, "a number from 0 (PIC) to 1 (pure FLIP)"));
+    }
+    if !(p.cfl_cells.is_finite() && p.cfl_cells > 0.0 && p.cfl_cells <= 10.0) {
+        return Err(invalid("solver.flip.cfl_cells", p.cfl_cells, "a number of cells per step from 0 to 10"));
+    }
+    positive("solver.flip.max_dt", p.max_dt)?;
+    if !(p.pressure_tolerance.is_finite() && p.pressure_tolerance > 0.0 && p.pressure_tolerance < 0.1) {
+        return Err(invalid("solver.flip.pressure_tolerance", p.pressure_tolerance, "a fraction from 0 to 0.1"));
+    }
+    if p.max_pressure_iterations == 0 {
+        return Err(invalid("solver.flip.max_pressure_iterations", 0, "at least 1"));
+    }
+    if config.periodic.iter().any(|&a| a) {
+        return Err(invalid(
+            "simulation.periodic",
+            format!("{:?}", config.periodic),
+            "no periodic axis with solver.method = \"flip\" (the grid solver's walls do not wrap)",
+        ));
+    }
+    if let Some(i) = config.solids.iter().position(|s| matches!(s.motion, crate::SolidMotion::Dynamic { .. })) {
+        return Err(invalid(
+            &format!("solids[{i}].dynamic"),
+            "a dynamic (two-way coupled) solid",
+            "a static or kinematic solid: the grid solver has no two-way rigid-body coupling yet; use \"dfsph\"",
+        ));
+    }
+    let dx = p.cell_size_for(config.particle_radius);
+    let cells = (config.container.size() / dx).ceil();
+    let total = (cells.x as f64 + 2.0) * (cells.y as f64 + 2.0) * (cells.z as f64 + 2.0);
+    if total > 400.0e6 {
+        return Err(invalid(
+            "solver.flip.cell_size",
+            dx,
+            &format!("a cell size giving at most 400 million grid cells over the container ({total:.0} now)"),
+        ));
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ use crate::kernels::CubicSpline;
 use crate::lattice::fill_box;
 use crate::particles::{FluidParticles, PermuteScratch};
 use crate::solver::dfsph_bender2017::Dfsph;
+use crate::solver::flip_zhu2005::{Flip, GridReport};
 use crate::solver::muller2003::Muller2003;
 use crate::solver::muller2003::solids::MullerSolids;
 use crate::solver::{Environment, FluidNeighbors, Solver, StepReport};
@@ -40,6 +41,9 @@ pub struct World {
     warning: Option<SimWarning>,
     /// Emitters, outflow boxes and the domain: the particles added and removed at the end of each step.
     emission: Emission,
+    /// The grid solver's markers are smaller than the scene's particles: `config` with their radius, for the
+    /// emitters and the frames (`None` for SPH).
+    markers: Option<Box<WorldConfig>>,
 }
 
 /// Buffers of the per-step reordering into cell order and of the after-step scan, kept so that stepping does
@@ -74,9 +78,15 @@ impl World {
     pub fn with_maps(config: WorldConfig, maps: Option<Vec<VolumeMap>>) -> Result<Self, ConfigError> {
         config.validate()?;
         let radius = config.particle_radius;
-        let emission = Emission::new(&config, SamplingParams::for_radius(radius).spacing)?;
         let mut positions = initial_positions(&config)?;
+        let mut markers = None;
         let solver: Box<dyn Solver> = match config.solver {
+            SolverConfig::Flip(p) => {
+                let (flip, seeded) = Flip::build(&config, p, &positions)?;
+                positions = seeded;
+                markers = Some(Box::new(WorldConfig { particle_radius: flip.marker_radius(), ..config.clone() }));
+                Box::new(flip)
+            }
             SolverConfig::Muller2003(p) => {
                 let solver = Muller2003::new(p, radius);
                 if !config.solids.is_empty() {
@@ -109,6 +119,8 @@ impl World {
                 Box::new(Dfsph::new(p, radius, boundary).with_moving(moving))
             }
         };
+        let flow = markers.as_deref().unwrap_or(&config);
+        let emission = Emission::new(flow, SamplingParams::for_radius(flow.particle_radius).spacing)?;
         let mass = config.fluid.rest_density / solver.lattice_kernel_sum(radius);
         let particles = FluidParticles::at_rest(positions, mass, config.fluid.rest_density);
         let env = Environment {
@@ -137,6 +149,7 @@ impl World {
             compression: CompressionWatch::default(),
             warning: None,
             emission,
+            markers,
         };
         Ok(world)
     }
@@ -154,7 +167,9 @@ impl World {
     }
 
     fn step_inner(&mut self) -> Result<StepStats, SimError> {
-        self.rebuild_neighbors_reordering();
+        if self.solver.uses_neighbor_lists() {
+            self.rebuild_neighbors_reordering();
+        }
         let report = self.solver.step(&mut self.particles, &self.neighbors, &self.env);
         if let Some(p) = self.neighbors.periodic {
             self.particles.positions.par_iter_mut().for_each(|x| *x = p.wrap_position(*x));
@@ -199,7 +214,8 @@ impl World {
     /// per-particle state following; raises the particle-limit warning when a layer first did not fit. Returns
     /// the particles removed and emitted.
     fn exchange_particles(&mut self, t0: f64) -> (usize, usize) {
-        let removed = self.emission.remove(&mut self.particles, &self.config);
+        let flow = self.markers.as_deref().unwrap_or(&self.config);
+        let removed = self.emission.remove(&mut self.particles, flow);
         if removed > 0 {
             self.solver.retain(self.emission.kept());
         }
@@ -207,7 +223,7 @@ impl World {
             return (removed, 0);
         }
         let moving = self.solver.moving_solids();
-        let exchange = self.emission.emit_all(&mut self.particles, &self.config, (t0, self.time), moving);
+        let exchange = self.emission.emit_all(&mut self.particles, flow, (t0, self.time), moving);
         if exchange.emitted > 0 {
             self.solver.extend(exchange.emitted);
         }
@@ -279,7 +295,7 @@ impl World {
         Frame {
             time: self.time as Real,
             step: self.steps,
-            particle_radius: self.config.particle_radius,
+            particle_radius: self.particle_radius(),
             rest_density: self.config.fluid.rest_density,
             container: Some(self.config.container),
             positions: self.particles.positions.clone(),
@@ -314,6 +330,16 @@ impl World {
     /// The moving solids' boundary particles and bodies (kinematic ones for `muller2003`).
     pub fn moving_solids(&self) -> Option<&MovingBoundary> {
         self.solver.moving_solids()
+    }
+
+    /// The radius (m) of the particles the world moves: the scene's, or the grid solver's smaller markers.
+    pub fn particle_radius(&self) -> Real {
+        self.markers.as_deref().unwrap_or(&self.config).particle_radius
+    }
+
+    /// The grid solver's measurements of the last step (liquid volume, pressure solve); `None` for SPH.
+    pub fn grid_report(&self) -> Option<GridReport> {
+        self.solver.grid_report()
     }
 
     /// Simulated time (s).

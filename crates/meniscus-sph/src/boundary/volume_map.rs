@@ -8,7 +8,7 @@
 //! [`super::mesh_distance`]; the integrals, [`quadrature`]). A solid with `inside` set is the region outside its
 //! mesh: a container seen from within (SPlisHSPlasH's `mapInvert`).
 
-mod distance_field;
+pub(crate) mod distance_field;
 pub(crate) mod grid;
 pub(crate) mod planar;
 pub(crate) mod quadrature;

@@ -2,6 +2,7 @@
 
 pub mod chunked;
 pub mod dfsph_bender2017;
+pub mod flip_zhu2005;
 pub mod muller2003;
 pub mod nonpressure;
 pub mod pair_blocks;
@@ -115,6 +116,17 @@ pub trait Solver: Send + std::fmt::Debug {
 
     /// Advances `particles` by one step. `neighbors` were built from the current positions.
     fn step(&mut self, particles: &mut FluidParticles, neighbors: &FluidNeighbors, env: &Environment) -> StepReport;
+
+    /// False for solvers that need no SPH neighbour lists (the grid solver): the world then neither builds them
+    /// nor reorders the particles before the step.
+    fn uses_neighbor_lists(&self) -> bool {
+        true
+    }
+
+    /// What the grid solver measured in its last step (liquid volume, pressure solve); `None` for SPH.
+    fn grid_report(&self) -> Option<flip_zhu2005::GridReport> {
+        None
+    }
 
     /// Reorders per-particle solver state (warm starts) like [`FluidParticles::permute`].
     fn permute(&mut self, _perm: &[u32]) {}

@@ -1,0 +1,325 @@
+//! The grid solver: FLIP (Zhu & Bridson 2005, "Animating sand as a fluid", SIGGRAPH) and APIC (Jiang,
+//! Schroeder, Selle, Teran & Stomakhin 2015, "The affine particle-in-cell method", SIGGRAPH) on a staggered MAC
+//! grid. Marker particles carry the velocity (and for APIC the affine matrix); each step:
+//!
+//! 1. Δt = `cfl_cells` · Δx / (v_max + √(5 Δx |g|)) (Bridson 2015, eq. 3.2), capped by `max_dt`;
+//! 2. markers sorted into cell order, their velocities splatted on the faces (trilinear weights);
+//! 3. gravity on the faces; the pressure projection (`pressure.rs`: cut-cell solids, ghost-fluid surface,
+//!    MIC(0)-preconditioned conjugate gradients);
+//! 4. the velocity extrapolated beyond the liquid, closed faces set to the solids' velocity;
+//! 5. grid → markers (FLIP/PIC blend or APIC), markers advected by RK2 in the grid velocity, and the few that end
+//!    inside a solid put back out of it.
+//!
+//! Kinematic solids move through the grid as their signed distance (`solids.rs`); dynamic (two-way) bodies
+//! are not supported by this solver yet (a configuration error).
+
+mod extrapolate;
+mod mac;
+mod pressure;
+pub(crate) mod seeding;
+mod solids;
+mod transfer;
+
+use self::mac::{CellBuckets, FaceField, MacGrid};
+use self::pressure::Poisson;
+use self::solids::GridSolids;
+use self::transfer::{Gather, Markers};
+use super::{Environment, FluidNeighbors, Solver, StepReport, max_speed};
+use crate::boundary::sampling::SamplingParams;
+use crate::boundary::{MovingBoundary, SolidPose};
+use crate::kernels::CubicSpline;
+use crate::particles::{FluidParticles, PermuteScratch, permute_into, retain_by_mask};
+use crate::{ConfigError, FlipParams, FlipTransfer, Real, Vec3, WorldConfig};
+use rayon::prelude::*;
+
+/// The grid solver's state between steps and its reused buffers.
+#[derive(Debug)]
+pub struct Flip {
+    params: FlipParams,
+    grid: MacGrid,
+    solids: GridSolids,
+    /// Kinematic solids as boundary particles too: their poses and meshes for frames and the emitters.
+    moving: MovingBoundary,
+    /// Markers a full cell holds (8 by default).
+    per_cell: Real,
+    /// Spacing of the marker sub-lattice (m).
+    marker_spacing: Real,
+    /// Simulated time (s), for the kinematic solids.
+    time: f64,
+    /// APIC's affine rows per marker (empty for FLIP).
+    affine: Vec<[Vec3; 3]>,
+    buffers: Buffers,
+    last: GridReport,
+}
+
+/// What the last step measured on the grid.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GridReport {
+    /// The liquid volume the pressure solve saw (m³).
+    pub liquid_volume: Real,
+    /// Liquid cells.
+    pub liquid_cells: usize,
+    /// Conjugate-gradient iterations.
+    pub iterations: u32,
+    /// Largest remaining cell divergence · Δt / Δx after the solve.
+    pub residual: Real,
+}
+
+#[derive(Debug, Default)]
+struct Buffers {
+    buckets: CellBuckets,
+    perm: Vec<u32>,
+    scratch: PermuteScratch,
+    affine_scratch: Vec<[Vec3; 3]>,
+    velocity: FaceField,
+    before: FaceField,
+    weight: FaceField,
+    valid: [Vec<bool>; 3],
+    fraction: Vec<Real>,
+    cell_pressure: Vec<Real>,
+    poisson: Poisson,
+}
+
+impl Flip {
+    /// The solver for `config` and its markers: eight per cell from the scene's fluid lattice points `points`
+    /// (spacing 2r), less those inside a solid or within a fifth of a marker spacing of one (the jitter keeps the rest a quarter spacing away).
+    pub fn build(config: &WorldConfig, params: FlipParams, points: &[Vec3]) -> Result<(Self, Vec<Vec3>), ConfigError> {
+        let r = config.particle_radius;
+        let dx = params.cell_size_for(r);
+        let grid = MacGrid::covering(&config.container, dx);
+        let solids = GridSolids::build(&grid, config.container, &config.solids)?;
+        let per_axis = seeding::markers_per_axis(r, dx);
+        let marker_spacing = 2.0 * r / per_axis as Real;
+        let mut markers = seeding::markers(points, r, per_axis);
+        markers.retain(|&x| solids.distance(&grid, x) < -0.2 * marker_spacing);
+        let moving = MovingBoundary::build(
+            &config.solids,
+            config.container,
+            &SamplingParams::for_radius(r),
+            &CubicSpline::new(4.0 * r),
+            config.fluid.rest_density,
+        )?;
+        let per_cell = (dx / marker_spacing).powi(3);
+        let affine =
+            if params.transfer == FlipTransfer::Apic { vec![[Vec3::ZERO; 3]; markers.len()] } else { Vec::new() };
+        let flip = Self {
+            params,
+            grid,
+            solids,
+            moving,
+            per_cell,
+            marker_spacing,
+            time: 0.0,
+            affine,
+            buffers: Buffers::default(),
+            last: GridReport::default(),
+        };
+        Ok((flip, markers))
+    }
+
+    /// The markers' radius (m): half their spacing.
+    pub fn marker_radius(&self) -> Real {
+        0.5 * self.marker_spacing
+    }
+
+    /// What the last step measured on the grid.
+    pub fn grid_report(&self) -> GridReport {
+        self.last
+    }
+
+    /// The step size for markers whose fastest moves at `v_max` (m/s) under `gravity` (m/s²).
+    fn time_step(&self, v_max: Real, gravity: Vec3, min_dt: Real) -> Real {
+        let dx = self.grid.dx;
+        let speed = v_max + (5.0 * dx * gravity.length()).sqrt();
+        (self.params.cfl_cells * dx / speed.max(1.0e-9)).min(self.params.max_dt).max(min_dt)
+    }
+
+    /// Puts markers (and APIC rows) into cell order and splats them on the faces.
+    fn to_grid(&mut self, particles: &mut FluidParticles) {
+        let b = &mut self.buffers;
+        b.buckets.sort(&self.grid, &particles.positions, &mut b.perm);
+        particles.permute_with(&b.perm, &mut b.scratch);
+        if !self.affine.is_empty() {
+            permute_into(&mut self.affine, &b.perm, &mut b.affine_scratch);
+        }
+        b.velocity.reset(&self.grid);
+        b.weight.reset(&self.grid);
+        let markers =
+            Markers { positions: &particles.positions, velocities: &particles.velocities, affine: &self.affine };
+        transfer::particles_to_faces(&self.grid, &b.buckets, markers, &mut b.velocity, &mut b.weight);
+    }
+
+    /// Gravity, the projection and the extrapolation on the grid velocity.
+    fn project(&mut self, particles: &FluidParticles, gravity: Vec3, dt: Real, rest_density: Real) {
+        let b = &mut self.buffers;
+        if self.params.transfer == FlipTransfer::Flip {
+            b.before.clone_from(&b.velocity);
+        }
+        for a in 0..3 {
+            let g = gravity[a] * dt;
+            b.velocity.comp[a].par_iter_mut().for_each(|u| *u += g);
+        }
+        transfer::marker_fraction(&self.grid, &b.buckets, &particles.positions, self.per_cell, &mut b.fraction);
+        let rhs = b.poisson.assemble(&self.grid, &b.fraction, &self.solids, &b.velocity);
+        let tolerance = (self.params.pressure_tolerance * self.grid.dx / dt) as f64;
+        let (iterations, residual) = b.poisson.solve(&rhs, tolerance, self.params.max_pressure_iterations);
+        for a in 0..3 {
+            b.valid[a].clear();
+            b.valid[a].resize(b.velocity.comp[a].len(), false);
+        }
+        let volume = b.poisson.project(&self.grid, &b.fraction, &self.solids, &mut b.velocity, &b.weight, &mut b.valid);
+        let layers = self.params.cfl_cells.ceil() as usize + 2;
+        extrapolate::extrapolate(&self.grid, &mut b.velocity, &mut b.valid, layers, &self.solids);
+        b.poisson.pressures(&self.grid, &self.solids, rest_density, dt, &mut b.cell_pressure);
+        self.last = GridReport {
+            liquid_volume: volume,
+            liquid_cells: b.poisson.cells.len(),
+            iterations,
+            residual: (residual * dt as f64 / self.grid.dx as f64) as Real,
+        };
+    }
+
+    /// Grid → markers, advection, solids, and the markers' pressures.
+    fn to_particles(&mut self, particles: &mut FluidParticles, dt: Real) -> usize {
+        let b = &mut self.buffers;
+        let gather = match self.params.transfer {
+            FlipTransfer::Flip => Gather::Flip { before: &b.before, ratio: self.params.flip_ratio },
+            FlipTransfer::Apic => Gather::Apic,
+        };
+        let p = particles;
+        transfer::faces_to_particles(
+            &self.grid,
+            &b.velocity,
+            gather,
+            &p.positions,
+            &mut p.velocities,
+            &mut self.affine,
+        );
+        transfer::advect(&self.grid, &b.velocity, dt, &mut p.positions);
+        let margin = 0.25 * self.marker_spacing;
+        let pushed = self.solids.push_out(&self.grid, margin, &mut p.positions, &mut p.velocities);
+        let dims = self.grid.n;
+        let (grid, field) = (&self.grid, &b.cell_pressure);
+        p.pressures.par_iter_mut().zip(p.positions.par_iter()).for_each(|(pr, &x)| {
+            *pr = pressure_at(grid, field, dims, x);
+        });
+        pushed
+    }
+}
+
+/// Trilinear interpolation of the cell pressures at `x`, leaving out the cells inside solids (NaN): a
+/// marker beside a wall reads the liquid's pressure, not an average with the wall's.
+fn pressure_at(grid: &MacGrid, field: &[Real], dims: [usize; 3], x: Vec3) -> Real {
+    let (b, t) = grid.stencil(x, Vec3::splat(0.5), dims);
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for k in 0..8 {
+        let o = [k & 1, (k >> 1) & 1, k >> 2];
+        let p = field[grid.cell_index([b[0] + o[0], b[1] + o[1], b[2] + o[2]])];
+        if p.is_nan() {
+            continue;
+        }
+        let w: Real = (0..3).map(|a| if o[a] == 1 { t[a] } else { 1.0 - t[a] }).product();
+        sum += w * p;
+        weight += w;
+    }
+    if weight > 0.0 { sum / weight } else { 0.0 }
+}
+
+impl Solver for Flip {
+    fn name(&self) -> &'static str {
+        match self.params.transfer {
+            FlipTransfer::Flip => "flip",
+            FlipTransfer::Apic => "apic",
+        }
+    }
+
+    fn support_radius(&self) -> Real {
+        self.grid.dx
+    }
+
+    /// The markers' number density (1/m³): the mass of a marker is ρ₀ times its share of a cell.
+    fn lattice_kernel_sum(&self, _particle_radius: Real) -> Real {
+        1.0 / self.marker_spacing.powi(3)
+    }
+
+    fn uses_neighbor_lists(&self) -> bool {
+        false
+    }
+
+    fn step(&mut self, particles: &mut FluidParticles, _neighbors: &FluidNeighbors, env: &Environment) -> StepReport {
+        let dt = self.time_step(max_speed(&particles.velocities), env.gravity, env.time_step.min_dt);
+        let t_end = (self.time + dt as f64) as Real;
+        self.solids.update(&self.grid, t_end);
+        if !self.moving.is_empty() {
+            self.moving.place(t_end);
+        }
+        self.to_grid(particles);
+        self.project(particles, env.gravity, dt, env.fluid.rest_density);
+        let pushed = self.to_particles(particles, dt);
+        particles.densities.par_iter_mut().for_each(|d| *d = env.fluid.rest_density);
+        self.time += dt as f64;
+        StepReport {
+            dt,
+            pressure_iterations: self.last.iterations,
+            final_divergence_error: self.last.residual,
+            wall_guard_hits: pushed,
+            ..StepReport::default()
+        }
+    }
+
+    fn retain(&mut self, keep: &[bool]) {
+        if !self.affine.is_empty() {
+            retain_by_mask(&mut self.affine, keep);
+        }
+    }
+
+    fn extend(&mut self, added: usize) {
+        if self.params.transfer == FlipTransfer::Apic {
+            self.affine.extend(std::iter::repeat_n([Vec3::ZERO; 3], added));
+        }
+    }
+
+    /// The clock, then for APIC the nine affine entries per marker (row-major, one array each).
+    fn save_state(&self) -> Vec<Vec<Real>> {
+        let mut out = vec![super::clock_to_f32s(self.time).to_vec()];
+        for row in 0..3 {
+            for col in 0..3 {
+                if !self.affine.is_empty() {
+                    out.push(self.affine.iter().map(|c| c[row][col]).collect());
+                }
+            }
+        }
+        out
+    }
+
+    fn load_state(&mut self, state: Vec<Vec<Real>>, particles: usize) -> Result<(), String> {
+        let apic = self.params.transfer == FlipTransfer::Apic;
+        let expected = if apic { 10 } else { 1 };
+        if state.len() != expected || state[0].len() != 3 {
+            return Err(format!("{} expects {expected} state arrays, got {}", self.name(), state.len()));
+        }
+        self.time = super::f32s_to_clock([state[0][0], state[0][1], state[0][2]])
+            .ok_or("the grid solver's clock is not a valid time")?;
+        if apic {
+            if state[1..].iter().any(|a| a.len() != particles) {
+                return Err(format!("apic affine arrays do not hold {particles} markers"));
+            }
+            self.affine = (0..particles)
+                .map(|i| [0, 1, 2].map(|r| Vec3::new(state[1 + 3 * r][i], state[2 + 3 * r][i], state[3 + 3 * r][i])))
+                .collect();
+        }
+        Ok(())
+    }
+
+    fn solid_poses(&self) -> Vec<SolidPose> {
+        self.moving.poses(self.time as Real)
+    }
+
+    fn moving_solids(&self) -> Option<&MovingBoundary> {
+        Some(&self.moving)
+    }
+
+    fn grid_report(&self) -> Option<GridReport> {
+        Some(self.last)
+    }
+}

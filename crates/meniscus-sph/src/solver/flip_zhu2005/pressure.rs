@@ -1,0 +1,344 @@
+//! The pressure projection: the liquid cells are those whose marker fraction F is at least ½; the Poisson
+//! equation Σ_f w_f (x_c − x_nb) = −Σ_f ±(w_f u_f + (1 − w_f) u_solid) over each liquid cell's faces, with
+//! x = p Δt / (ρ₀ Δx), cut-cell face weights w_f (Batty, Bertails & Bridson 2007) and a ghost-fluid free surface
+//! (Gibou, Fedkiw, Cheng & Kang 2002; Enright, Nguyen, Gibou & Fedkiw 2003): towards an air cell the pressure
+//! vanishes at the fraction θ of the way where F crosses ½, which adds w_f / θ to the diagonal. Solved by
+//! conjugate gradients with the modified incomplete Cholesky preconditioner MIC(0) (Bridson, "Fluid Simulation
+//! for Computer Graphics", 2nd ed., §5.4), in f64.
+
+use super::mac::{FaceField, MacGrid};
+use super::solids::GridSolids;
+use crate::Real;
+use rayon::prelude::*;
+
+/// No neighbour.
+const NONE: u32 = u32::MAX;
+/// Smallest θ: a surface closer to a cell centre than this (in cells) is moved to it, bounding the diagonal.
+const MIN_THETA: Real = 0.01;
+/// Chunk of the fixed-order reductions (deterministic at any thread count).
+const CHUNK: usize = 4096;
+
+/// The system over the liquid cells, in grid order (so every cell's −x, −y, −z neighbours come before it).
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Poisson {
+    /// Grid index of each unknown.
+    pub(crate) cells: Vec<u32>,
+    /// Unknown of each grid cell, or [`NONE`].
+    unknown: Vec<u32>,
+    diag: Vec<f64>,
+    /// Coefficient to the +x, +y, +z neighbour (−w_f, or 0) and that neighbour's unknown.
+    plus: Vec<[f64; 3]>,
+    plus_of: Vec<[u32; 3]>,
+    minus_of: Vec<[u32; 3]>,
+    precon: Vec<f64>,
+    /// The solution x per unknown (m/s).
+    pub(crate) solution: Vec<f64>,
+}
+
+/// The ghost-fluid fraction θ from a liquid cell of fraction `inside` towards an air cell of fraction `outside`.
+#[inline]
+fn theta(inside: Real, outside: Real) -> Real {
+    ((inside - 0.5) / (inside - outside).max(1.0e-6)).clamp(MIN_THETA, 1.0)
+}
+
+impl Poisson {
+    /// Builds the system from the marker fractions and the solids, and the right-hand side from `u`.
+    pub(crate) fn assemble(
+        &mut self,
+        grid: &MacGrid,
+        fraction: &[Real],
+        solids: &GridSolids,
+        u: &FaceField,
+    ) -> Vec<f64> {
+        let open = &solids.open;
+        let face = |a: usize, c: [usize; 3], plus: bool| {
+            let d = grid.face_dims(a);
+            let mut f = c;
+            if plus {
+                f[a] += 1;
+            }
+            f[0] + d[0] * (f[1] + d[1] * f[2])
+        };
+        let is_open_cell = |c: [usize; 3]| {
+            (0..3).any(|a| open.comp[a][face(a, c, false)] > 0.0 || open.comp[a][face(a, c, true)] > 0.0)
+        };
+        self.unknown.clear();
+        self.unknown.resize(grid.cells(), NONE);
+        self.cells.clear();
+        for (i, &f) in fraction.iter().enumerate() {
+            if f >= 0.5 && is_open_cell(grid.cell_at(i)) {
+                self.unknown[i] = self.cells.len() as u32;
+                self.cells.push(i as u32);
+            }
+        }
+        let n = self.cells.len();
+        let neighbour = |c: [usize; 3], a: usize, step: isize| -> Option<usize> {
+            let x = c[a] as isize + step;
+            if x < 0 || x >= grid.n[a] as isize {
+                return None;
+            }
+            let mut m = c;
+            m[a] = x as usize;
+            Some(grid.cell_index(m))
+        };
+        let rows: Vec<(f64, [f64; 3], [u32; 3], [u32; 3], f64)> = self
+            .cells
+            .par_iter()
+            .map(|&ci| {
+                let c = grid.cell_at(ci as usize);
+                let (mut diag, mut plus, mut plus_of, mut minus_of, mut div) =
+                    (0.0f64, [0.0f64; 3], [NONE; 3], [NONE; 3], 0.0f64);
+                for a in 0..3 {
+                    for (sign, step) in [(1.0f64, 1isize), (-1.0, -1)] {
+                        let f = face(a, c, step > 0);
+                        let w = open.comp[a][f] as f64;
+                        div += sign * (w * u.comp[a][f] as f64 + (1.0 - w) * solids.velocity.comp[a][f] as f64);
+                        if w == 0.0 {
+                            continue;
+                        }
+                        let nb = neighbour(c, a, step);
+                        let nb_unknown = nb.map_or(NONE, |m| self.unknown[m]);
+                        if nb_unknown != NONE {
+                            diag += w;
+                            if step > 0 {
+                                plus[a] = -w;
+                                plus_of[a] = nb_unknown;
+                            } else {
+                                minus_of[a] = nb_unknown;
+                            }
+                        } else {
+                            let outside = nb.map_or(0.0, |m| fraction[m]);
+                            diag += w / theta(fraction[ci as usize], outside) as f64;
+                        }
+                    }
+                }
+                (diag, plus, plus_of, minus_of, -div)
+            })
+            .collect();
+        self.diag.clear();
+        self.plus.clear();
+        self.plus_of.clear();
+        self.minus_of.clear();
+        let mut rhs = Vec::with_capacity(n);
+        for (d, p, po, mo, r) in rows {
+            self.diag.push(d);
+            self.plus.push(p);
+            self.plus_of.push(po);
+            self.minus_of.push(mo);
+            rhs.push(r);
+        }
+        self.build_precon();
+        rhs
+    }
+
+    /// MIC(0) with τ = 0.97 and the safety fallback σ = 0.25 (Bridson, Figure 5.7).
+    fn build_precon(&mut self) {
+        let (tau, sigma) = (0.97, 0.25);
+        let n = self.cells.len();
+        self.precon.clear();
+        self.precon.resize(n, 0.0);
+        for i in 0..n {
+            let mut e = self.diag[i];
+            for a in 0..3 {
+                let m = self.minus_of[i][a];
+                if m == NONE {
+                    continue;
+                }
+                let m = m as usize;
+                let (pa, pm) = (self.plus[m][a], self.precon[m]);
+                e -= (pa * pm).powi(2);
+                let others: f64 = (0..3).filter(|&b| b != a).map(|b| self.plus[m][b]).sum();
+                e -= tau * pa * others * pm * pm;
+            }
+            if e < sigma * self.diag[i] {
+                e = self.diag[i];
+            }
+            self.precon[i] = 1.0 / e.sqrt();
+        }
+    }
+
+    /// z = M⁻¹ r: the forward and backward triangular solves of MIC(0) (sequential by nature).
+    fn apply_precon(&self, r: &[f64], z: &mut [f64]) {
+        let n = r.len();
+        for i in 0..n {
+            let mut t = r[i];
+            for a in 0..3 {
+                let m = self.minus_of[i][a];
+                if m != NONE {
+                    let m = m as usize;
+                    t -= self.plus[m][a] * self.precon[m] * z[m];
+                }
+            }
+            z[i] = t * self.precon[i];
+        }
+        for i in (0..n).rev() {
+            let mut t = z[i];
+            for a in 0..3 {
+                let p = self.plus_of[i][a];
+                if p != NONE {
+                    t -= self.plus[i][a] * self.precon[i] * z[p as usize];
+                }
+            }
+            z[i] = t * self.precon[i];
+        }
+    }
+
+    /// out = A s.
+    fn apply(&self, s: &[f64], out: &mut [f64]) {
+        out.par_iter_mut().enumerate().for_each(|(i, o)| {
+            let mut v = self.diag[i] * s[i];
+            for a in 0..3 {
+                let p = self.plus_of[i][a];
+                if p != NONE {
+                    v += self.plus[i][a] * s[p as usize];
+                }
+                let m = self.minus_of[i][a];
+                if m != NONE {
+                    v += self.plus[m as usize][a] * s[m as usize];
+                }
+            }
+            *o = v;
+        });
+    }
+
+    /// Solves A x = rhs to max |r| ≤ `tolerance` (m/s); returns the iterations and the final max |r|.
+    pub(crate) fn solve(&mut self, rhs: &[f64], tolerance: f64, max_iterations: u32) -> (u32, f64) {
+        let n = rhs.len();
+        let mut x = std::mem::take(&mut self.solution);
+        x.clear();
+        x.resize(n, 0.0);
+        let mut r = rhs.to_vec();
+        let mut residual = max_abs(&r);
+        if residual <= tolerance || n == 0 {
+            self.solution = x;
+            return (0, residual);
+        }
+        let (mut z, mut q) = (vec![0.0; n], vec![0.0; n]);
+        self.apply_precon(&r, &mut z);
+        let mut s = z.clone();
+        let mut sigma = dot(&z, &r);
+        let mut iterations = 0;
+        while iterations < max_iterations {
+            iterations += 1;
+            self.apply(&s, &mut q);
+            let alpha = sigma / dot(&s, &q).max(f64::MIN_POSITIVE);
+            x.par_iter_mut().zip(s.par_iter()).for_each(|(x, s)| *x += alpha * s);
+            r.par_iter_mut().zip(q.par_iter()).for_each(|(r, q)| *r -= alpha * q);
+            residual = max_abs(&r);
+            if residual <= tolerance {
+                break;
+            }
+            self.apply_precon(&r, &mut z);
+            let sigma_new = dot(&z, &r);
+            let beta = sigma_new / sigma;
+            sigma = sigma_new;
+            s.par_iter_mut().zip(z.par_iter()).for_each(|(s, z)| *s = z + beta * *s);
+        }
+        self.solution = x;
+        (iterations, residual)
+    }
+
+    /// Subtracts the pressure gradient from every face next to a liquid cell; `valid` marks the faces that then
+    /// hold a velocity (next to liquid, or reached by a particle). Returns the grid's liquid volume (m³).
+    pub(crate) fn project(
+        &self,
+        grid: &MacGrid,
+        fraction: &[Real],
+        solids: &GridSolids,
+        u: &mut FaceField,
+        weight: &FaceField,
+        valid: &mut [Vec<bool>; 3],
+    ) -> Real {
+        let x_of = |c: usize| {
+            let k = self.unknown[c];
+            if k == NONE { None } else { Some(self.solution[k as usize] as Real) }
+        };
+        let mut surface = 0.0f64;
+        for a in 0..3 {
+            let dims = grid.face_dims(a);
+            let open = &solids.open.comp[a];
+            let sum: f64 = u.comp[a]
+                .par_iter_mut()
+                .zip(valid[a].par_iter_mut())
+                .enumerate()
+                .map(|(f, (uf, ok))| {
+                    let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+                    *ok = weight.comp[a][f] > 0.0 && open[f] > 0.0;
+                    if open[f] == 0.0 || i[a] == 0 || i[a] == grid.n[a] {
+                        return 0.0;
+                    }
+                    let r = grid.cell_index(i);
+                    let mut l = i;
+                    l[a] -= 1;
+                    let l = grid.cell_index(l);
+                    let (xl, xr) = (x_of(l), x_of(r));
+                    let (jump, offset) = match (xl, xr) {
+                        (Some(xl), Some(xr)) => (xr - xl, 0.0),
+                        (Some(xl), None) => {
+                            let t = theta(fraction[l], fraction[r]);
+                            (-xl / t, t - 0.5)
+                        }
+                        (None, Some(xr)) => {
+                            let t = theta(fraction[r], fraction[l]);
+                            (xr / t, t - 0.5)
+                        }
+                        (None, None) => return 0.0,
+                    };
+                    *uf -= jump;
+                    *ok = true;
+                    (offset * open[f]) as f64
+                })
+                .chunks(CHUNK)
+                .map(|c| c.iter().sum::<f64>())
+                .collect::<Vec<f64>>()
+                .iter()
+                .sum();
+            surface += sum;
+        }
+        let cell = (grid.dx as f64).powi(3);
+        ((self.cells.len() as f64 + surface) * cell) as Real
+    }
+
+    /// Pressure (Pa) at every cell: ρ₀ Δx / Δt · x in the liquid, 0 in the air, NaN in cells closed on every
+    /// side (inside a solid), which interpolation leaves out.
+    pub(crate) fn pressures(
+        &self,
+        grid: &MacGrid,
+        solids: &GridSolids,
+        rest_density: Real,
+        dt: Real,
+        out: &mut Vec<Real>,
+    ) {
+        out.clear();
+        out.resize(grid.cells(), 0.0);
+        let open = &solids.open;
+        out.par_iter_mut().enumerate().for_each(|(i, p)| {
+            let c = grid.cell_at(i);
+            let closed = (0..3).all(|a| {
+                let d = grid.face_dims(a);
+                let mut f = c;
+                let lo = f[0] + d[0] * (f[1] + d[1] * f[2]);
+                f[a] += 1;
+                let hi = f[0] + d[0] * (f[1] + d[1] * f[2]);
+                open.comp[a][lo] == 0.0 && open.comp[a][hi] == 0.0
+            });
+            if closed {
+                *p = Real::NAN;
+            }
+        });
+        let scale = (rest_density * grid.dx / dt) as f64;
+        for (k, &c) in self.cells.iter().enumerate() {
+            out[c as usize] = (self.solution[k] * scale) as Real;
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let parts: Vec<f64> =
+        a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(|(a, b)| a.iter().zip(b).map(|(x, y)| x * y).sum()).collect();
+    parts.iter().sum()
+}
+
+fn max_abs(a: &[f64]) -> f64 {
+    a.par_iter().map(|v| v.abs()).reduce(|| 0.0, f64::max)
+}
