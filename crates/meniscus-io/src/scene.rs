@@ -5,7 +5,7 @@ use crate::builtin::{BUILTIN_SCENES, builtin_scene};
 use crate::scene_error::{SceneError, at_key, from_toml_error};
 use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::{
-    Aabb, BoundaryModel, ConfigError, DfsphParams, FluidProperties, Muller2003Params, Real, SolverConfig,
+    Aabb, BoundaryModel, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties, Muller2003Params, Real, SolverConfig,
     TimeStepParams, Vec3, WorldConfig,
 };
 use serde::Deserialize;
@@ -186,6 +186,9 @@ struct SolverSection {
     muller2003: Option<Muller2003Section>,
     #[serde(default)]
     dfsph: Option<DfsphSection>,
+    /// `[solver.flip]`: the grid solver's parameters (for `method = "flip"` and `"apic"`).
+    #[serde(default)]
+    flip: Option<FlipSection>,
 }
 
 #[derive(Debug, Deserialize, Default, Clone, Copy, PartialEq, Eq)]
@@ -195,6 +198,36 @@ enum SolverMethod {
     /// The default for scenes that do not name a method.
     #[default]
     Dfsph,
+    /// FLIP on a MAC grid.
+    Flip,
+    /// APIC on a MAC grid.
+    Apic,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct FlipSection {
+    cell_size: Option<Real>,
+    flip_ratio: Option<Real>,
+    cfl_cells: Option<Real>,
+    max_dt: Option<Real>,
+    pressure_tolerance: Option<Real>,
+    max_pressure_iterations: Option<u32>,
+}
+
+impl FlipSection {
+    fn params(&self, transfer: FlipTransfer) -> FlipParams {
+        let d = FlipParams::default();
+        FlipParams {
+            transfer,
+            cell_size: self.cell_size.or(d.cell_size),
+            flip_ratio: self.flip_ratio.unwrap_or(d.flip_ratio),
+            cfl_cells: self.cfl_cells.unwrap_or(d.cfl_cells),
+            max_dt: self.max_dt.unwrap_or(d.max_dt),
+            pressure_tolerance: self.pressure_tolerance.unwrap_or(d.pressure_tolerance),
+            max_pressure_iterations: self.max_pressure_iterations.unwrap_or(d.max_pressure_iterations),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -364,14 +397,29 @@ impl SceneFile {
     fn solver_config(&self, container_walls: bool) -> Result<SolverConfig, KeyedError> {
         let nu = self.fluid_properties().viscosity;
         let model = self.boundary.model(container_walls)?;
-        if self.solver.method == SolverMethod::Muller2003 && model != BoundaryModel::Particles {
+        if self.solver.method != SolverMethod::Dfsph && model != BoundaryModel::Particles {
             return Err(("boundary.method".into(), "volume maps need solver.method = \"dfsph\"".into()));
+        }
+        let grid = matches!(self.solver.method, SolverMethod::Flip | SolverMethod::Apic);
+        if self.solver.flip.is_some() && !grid {
+            return Err((
+                "solver.flip".into(),
+                "a [solver.flip] table needs solver.method = \"flip\" or \"apic\"".into(),
+            ));
         }
         Ok(match self.solver.method {
             SolverMethod::Muller2003 => SolverConfig::Muller2003(match &self.solver.muller2003 {
                 Some(s) => s.params(nu)?,
                 None => Muller2003Params::default(),
             }),
+            SolverMethod::Flip | SolverMethod::Apic => {
+                let transfer =
+                    if self.solver.method == SolverMethod::Apic { FlipTransfer::Apic } else { FlipTransfer::Flip };
+                SolverConfig::Flip(self.solver.flip.as_ref().map_or_else(
+                    || FlipParams { transfer, ..FlipParams::default() },
+                    |s| s.params(transfer),
+                ))
+            }
             SolverMethod::Dfsph => SolverConfig::Dfsph(DfsphParams {
                 boundary: model,
                 ..match &self.solver.dfsph {
@@ -395,3 +443,23 @@ mod solids;
 pub use probes::SceneProbes;
 #[cfg(test)]
 mod tests;
+
+/// The solver methods a scene may name (`solver.method`).
+pub const SOLVER_METHODS: [&str; 4] = ["dfsph", "muller2003", "flip", "apic"];
+
+/// `text` (a TOML scene) with `solver.method` set to `method` (one of [`SOLVER_METHODS`]), for a command-line
+/// override that checkpoints keep. The grid solver's `[solver.flip]` table is dropped when `method` is an SPH
+/// one; the SPH tables stay (a method ignores the others'). Fails on text that is not TOML.
+pub fn with_solver_method(text: &str, method: &str) -> Result<String, String> {
+    if !SOLVER_METHODS.contains(&method) {
+        return Err(format!("unknown solver '{method}': expected one of {}", SOLVER_METHODS.join(", ")));
+    }
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let solver = table.entry("solver").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(solver) = solver.as_table_mut() else { return Err("solver is not a table".into()) };
+    solver.insert("method".into(), toml::Value::String(method.into()));
+    if !matches!(method, "flip" | "apic") {
+        solver.remove("flip");
+    }
+    toml::to_string(&table).map_err(|e| e.to_string())
+}

@@ -299,6 +299,21 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
             let _ = writeln!(t, "xsph = {}", num(p.xsph));
             write_walls(t, p.boundary_viscosity, nu);
         }
+        SolverConfig::Flip(p) => {
+            let method = match p.transfer {
+                meniscus_sph::FlipTransfer::Flip => "flip",
+                meniscus_sph::FlipTransfer::Apic => "apic",
+            };
+            let _ = writeln!(t, "\n[solver]\nmethod = \"{method}\"\n\n[solver.flip]");
+            if let Some(dx) = p.cell_size {
+                let _ = writeln!(t, "cell_size = {}", num(dx));
+            }
+            let _ = writeln!(t, "flip_ratio = {}", num(p.flip_ratio));
+            let _ = writeln!(t, "cfl_cells = {}", num(p.cfl_cells));
+            let _ = writeln!(t, "max_dt = {}", num(p.max_dt));
+            let _ = writeln!(t, "pressure_tolerance = {}", num(p.pressure_tolerance));
+            let _ = writeln!(t, "max_pressure_iterations = {}", p.max_pressure_iterations);
+        }
     }
 }
 

@@ -22,7 +22,14 @@ fn resting_tank_reads_hydrostatic_pressure() {
             world.grid_report().unwrap().liquid_volume
         };
         let start = std::time::Instant::now();
-        world.run_until(1.0, |_| {}).unwrap();
+        for t in [0.25, 0.5, 1.0, 2.0, 3.0] {
+            world.run_until(t, |_| {}).unwrap();
+            let p = world.particles();
+            let vmax = p.velocities.iter().map(|v| v.length()).fold(0.0, Real::max);
+            let vrms = (p.velocities.iter().map(|v| v.length_squared()).sum::<Real>() / p.len() as Real).sqrt();
+            let top = p.positions.iter().zip(&p.velocities).max_by(|a, b| a.1.length().total_cmp(&b.1.length())).unwrap();
+            eprintln!("t {t}: vmax {vmax:.5} rms {vrms:.5} fastest at {:?}", top.0);
+        }
         let g = world.grid_report().unwrap();
         eprintln!(
             "{transfer:?}: {} steps in {:.1?}, volume {v0} -> {} (block 0.006), cg {} its, res {}",

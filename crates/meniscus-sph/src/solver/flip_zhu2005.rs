@@ -146,11 +146,12 @@ impl Flip {
         b.weight.reset(&self.grid);
         let markers =
             Markers { positions: &particles.positions, velocities: &particles.velocities, affine: &self.affine };
-        transfer::particles_to_faces(&self.grid, &b.buckets, markers, &mut b.velocity, &mut b.weight);
+        let (grid, per_cell) = (&self.grid, self.per_cell);
+        transfer::particles_to_grid(grid, &b.buckets, markers, per_cell, &mut b.velocity, &mut b.weight, &mut b.fraction);
     }
 
     /// Gravity, the projection and the extrapolation on the grid velocity.
-    fn project(&mut self, particles: &FluidParticles, gravity: Vec3, dt: Real, rest_density: Real) {
+    fn project(&mut self, gravity: Vec3, dt: Real, rest_density: Real) {
         let b = &mut self.buffers;
         if self.params.transfer == FlipTransfer::Flip {
             b.before.clone_from(&b.velocity);
@@ -159,10 +160,13 @@ impl Flip {
             let g = gravity[a] * dt;
             b.velocity.comp[a].par_iter_mut().for_each(|u| *u += g);
         }
-        transfer::marker_fraction(&self.grid, &b.buckets, &particles.positions, self.per_cell, &mut b.fraction);
+        let t0 = std::time::Instant::now();
+        let t1 = std::time::Instant::now();
         let rhs = b.poisson.assemble(&self.grid, &b.fraction, &self.solids, &b.velocity);
         let tolerance = (self.params.pressure_tolerance * self.grid.dx / dt) as f64;
+        let t2 = std::time::Instant::now();
         let (iterations, residual) = b.poisson.solve(&rhs, tolerance, self.params.max_pressure_iterations);
+        let t3 = std::time::Instant::now();
         for a in 0..3 {
             b.valid[a].clear();
             b.valid[a].resize(b.velocity.comp[a].len(), false);
@@ -170,7 +174,11 @@ impl Flip {
         let volume = b.poisson.project(&self.grid, &b.fraction, &self.solids, &mut b.velocity, &b.weight, &mut b.valid);
         let layers = self.params.cfl_cells.ceil() as usize + 2;
         extrapolate::extrapolate(&self.grid, &mut b.velocity, &mut b.valid, layers, &self.solids);
+        let t4 = std::time::Instant::now();
         b.poisson.pressures(&self.grid, &self.solids, rest_density, dt, &mut b.cell_pressure);
+        if std::env::var_os("FLIP_TIMING").is_some() {
+            eprintln!("  fraction {:?} assemble {:?} solve {:?} project+extrap {:?} pressures {:?}", t1 - t0, t2 - t1, t3 - t2, t4 - t3, t4.elapsed());
+        }
         self.last = GridReport {
             liquid_volume: volume,
             liquid_cells: b.poisson.cells.len(),
@@ -253,9 +261,15 @@ impl Solver for Flip {
         if !self.moving.is_empty() {
             self.moving.place(t_end);
         }
+        let t0 = std::time::Instant::now();
         self.to_grid(particles);
-        self.project(particles, env.gravity, dt, env.fluid.rest_density);
+        let t1 = std::time::Instant::now();
+        self.project(env.gravity, dt, env.fluid.rest_density);
+        let t2 = std::time::Instant::now();
         let pushed = self.to_particles(particles, dt);
+        if std::env::var_os("FLIP_TIMING").is_some() {
+            eprintln!("p2g {:?} project {:?} g2p {:?} its {}", t1 - t0, t2 - t1, t2.elapsed(), self.last.iterations);
+        }
         particles.densities.par_iter_mut().for_each(|d| *d = env.fluid.rest_density);
         self.time += dt as f64;
         StepReport {

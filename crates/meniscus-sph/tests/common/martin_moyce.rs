@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use crate::common::dfsph_config;
-use meniscus_sph::{Aabb, Real, SolverConfig, Vec3, World};
+use meniscus_sph::{Aabb, FlipParams, Real, SolverConfig, Vec3, World};
 
 /// One dam-break setup. Lengths in m, times in s.
 #[derive(Debug, Clone, Copy)]
@@ -18,6 +18,8 @@ pub struct Setup {
     pub max_dt: Real,
     /// Wall viscosity ν_b (m²/s): 0 for free-slip walls, the fluid's ν for no-slip ones.
     pub wall_viscosity: Real,
+    /// The grid solver instead of DFSPH (its cells as wide as DFSPH's particle spacing, `across` cells).
+    pub grid: Option<FlipParams>,
 }
 
 impl Setup {
@@ -25,7 +27,7 @@ impl Setup {
     /// 1 ms · min(1, 24 / across) (the cap shrinks with the spacing beyond 24 across).
     pub fn validation(across: usize) -> Self {
         let max_dt = 0.001 * (24.0 / across as Real).min(1.0);
-        Self { across, deep: 8, width: 0.12, max_dt, wall_viscosity: 0.0 }
+        Self { across, deep: 8, width: 0.12, max_dt, wall_viscosity: 0.0, grid: None }
     }
 }
 
@@ -94,13 +96,19 @@ pub fn simulate(setup: &Setup, t_end_scaled: f64, snapshot_at: f64) -> Run {
         p.boundary_viscosity = setup.wall_viscosity;
     }
     config.time_step.max_dt = setup.max_dt;
+    if let Some(p) = setup.grid {
+        config.solver = SolverConfig::Flip(p);
+    }
     let g = config.gravity.length() as f64;
     let mut world = World::new(config).unwrap();
+    // The grid solver's markers are smaller than the SPH particles: more of them across the slab.
+    let r = world.particle_radius();
+    let deep = (setup.deep as Real * d / (2.0 * r)).round() as usize;
     // a and the initial front from the water's extent (particle centres + r).
     let a = world.particles().positions.iter().map(|p| p.x).fold(0.0, Real::max) + r;
     let time_scale = (2.0 * g / a as f64).sqrt();
     let t_end = t_end_scaled / time_scale;
-    let front = |w: &World| (surge_front(&w.particles().positions, r, a, setup.deep) / a) as f64;
+    let front = |w: &World| (surge_front(&w.particles().positions, r, a, deep) / a) as f64;
     let mut series = vec![(0.0, front(&world))];
     let (mut outside, mut guarded, mut particle_steps) = (0, 0, 0);
     let (mut snapshot, mut compression) = (Vec::new(), 0.0 as Real);

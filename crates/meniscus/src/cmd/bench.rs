@@ -1,9 +1,9 @@
 //! `meniscus bench`: throughput of the neighbour search alone and of whole steps, in particle-steps per
 //! second, on a built-in scene rescaled to a target particle count.
 
-use super::{CommandResult, input_error, with_threads};
+use super::checkpointing::load_scene_source;
+use super::{CommandResult, SolverArg, input_error, with_threads};
 use clap::Args;
-use meniscus_io::load_scene;
 use meniscus_sph::World;
 use std::time::Instant;
 
@@ -13,9 +13,10 @@ pub struct BenchArgs {
     /// Scene to benchmark (built-in name or file).
     #[arg(long, default_value = "dam_break")]
     pub scene: String,
-    /// Approximate particle count: the particle radius is rescaled to reach it.
-    #[arg(long, default_value_t = 50_000)]
-    pub particles: usize,
+    /// Approximate particle count: the particle radius is rescaled to reach it (default 50 000; with --until the
+    /// scene's own radius).
+    #[arg(long)]
+    pub particles: Option<usize>,
     /// Steps to time (after 20 warm-up steps).
     #[arg(long, default_value_t = 100)]
     pub steps: u64,
@@ -25,6 +26,12 @@ pub struct BenchArgs {
     /// The static boundary of a DFSPH scene: as the scene says (default), boundary particles, or volume maps.
     #[arg(long, value_enum)]
     pub boundary: Option<BoundaryArg>,
+    /// The solver, instead of the scene's `solver.method`.
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
+    /// Instead of timing steps, simulate this many seconds and report the wall time per simulated second.
+    #[arg(long, value_name = "SECONDS")]
+    pub until: Option<f32>,
 }
 
 /// `--boundary` of `meniscus bench`.
@@ -38,7 +45,7 @@ pub enum BoundaryArg {
 
 /// Runs the benchmark and prints one line per measurement.
 pub fn run(args: &BenchArgs) -> CommandResult {
-    let mut scene = load_scene(&args.scene).map_err(input_error)?;
+    let mut scene = load_scene_source(&args.scene, args.solver.map(SolverArg::name)).map_err(input_error)?.scene;
     if let (Some(b), meniscus_sph::SolverConfig::Dfsph(p)) = (args.boundary, &mut scene.world.solver) {
         p.boundary = match b {
             BoundaryArg::Particles => meniscus_sph::BoundaryModel::Particles,
@@ -49,10 +56,47 @@ pub fn run(args: &BenchArgs) -> CommandResult {
     if let meniscus_sph::SolverConfig::Dfsph(p) = &mut probe.solver {
         p.boundary = meniscus_sph::BoundaryModel::Particles; // the count only: no need to build maps twice
     }
-    let natural = World::new(probe).map_err(input_error)?.particle_count();
-    let scale = (natural as f64 / args.particles.max(1) as f64).cbrt() as f32;
-    scene.world.particle_radius *= scale;
-    with_threads(args.threads, || measure(scene.world, args))?
+    let target = match (args.particles, args.until) {
+        (Some(n), _) => Some(n),
+        (None, Some(_)) => None,
+        (None, None) => Some(50_000),
+    };
+    if let Some(target) = target {
+        let natural = World::new(probe).map_err(input_error)?.particle_count();
+        let scale = (natural as f64 / target.max(1) as f64).cbrt() as f32;
+        scene.world.particle_radius *= scale;
+    }
+    match args.until {
+        Some(t) => with_threads(args.threads, || per_simulated_second(scene.world, args, t))?,
+        None => with_threads(args.threads, || measure(scene.world, args))?,
+    }
+}
+
+/// Simulates `until` seconds (s) and prints the wall time per simulated second.
+fn per_simulated_second(config: meniscus_sph::WorldConfig, args: &BenchArgs, until: f32) -> CommandResult {
+    if !(until > 0.0 && until.is_finite()) {
+        return Err(input_error(anyhow::anyhow!("--until must be a positive number of seconds, got {until}")));
+    }
+    let radius = config.particle_radius;
+    let built = Instant::now();
+    let mut world = World::new(config).map_err(input_error)?;
+    let build = built.elapsed().as_secs_f64();
+    let started = Instant::now();
+    world.run_until(until, |_| {}).map_err(|e| input_error(anyhow::anyhow!("{e}")))?;
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "scene {}: {} particles (radius {radius} m), solver {}, {} threads, built in {build:.2} s; {} steps to t = \
+         {:.3} s in {wall:.2} s: {:.2} s of wall time per simulated second, {:.2} ms/step",
+        args.scene,
+        world.particle_count(),
+        world.solver_name(),
+        rayon::current_num_threads(),
+        world.steps(),
+        world.time(),
+        wall / world.time() as f64,
+        1e3 * wall / world.steps() as f64
+    );
+    Ok(())
 }
 
 fn measure(config: meniscus_sph::WorldConfig, args: &BenchArgs) -> CommandResult {

@@ -26,23 +26,38 @@ pub struct SceneSource {
     pub kind: SceneKind,
 }
 
-/// Loads a built-in scene or a scene file, keeping its text for checkpoints.
-pub fn load_scene_source(name_or_path: &str) -> Result<SceneSource, SceneError> {
-    if let Some(b) = BUILTIN_SCENES.iter().find(|b| b.name == name_or_path) {
-        let scene = parse_scene(b.toml, &format!("builtin:{}", b.name), b.name, None)?;
-        return Ok(SceneSource { scene, text: b.toml.to_string(), kind: SceneKind::Toml });
-    }
-    let path = Path::new(name_or_path);
-    if !path.exists() {
-        let available = BUILTIN_SCENES.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
-        return Err(SceneError::UnknownScene { name: name_or_path.to_string(), available });
-    }
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
-    let json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let kind = if json { SceneKind::SplishSplashJson } else { SceneKind::Toml };
-    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
-    let scene = parse_source(&text, kind, name_or_path, &name, Some(path))?;
+/// Loads a built-in scene or a scene file, keeping its text for checkpoints; `solver` overrides the scene's
+/// `solver.method` (TOML scenes only: the override is written into the kept text, so a resumed run keeps it).
+pub fn load_scene_source(name_or_path: &str, solver: Option<&str>) -> Result<SceneSource, SceneError> {
+    let (text, kind, name, path) = if let Some(b) = BUILTIN_SCENES.iter().find(|b| b.name == name_or_path) {
+        (b.toml.to_string(), SceneKind::Toml, b.name.to_string(), None)
+    } else {
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            let available = BUILTIN_SCENES.iter().map(|s| s.name).collect::<Vec<_>>().join(", ");
+            return Err(SceneError::UnknownScene { name: name_or_path.to_string(), available });
+        }
+        let text =
+            std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
+        let json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let kind = if json { SceneKind::SplishSplashJson } else { SceneKind::Toml };
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
+        (text, kind, name, Some(path))
+    };
+    let origin = if path.is_some() { name_or_path.to_string() } else { format!("builtin:{name}") };
+    let text = match solver {
+        None => text,
+        Some(_) if kind == SceneKind::SplishSplashJson => {
+            return Err(invalid_override(&origin, "--solver needs a TOML scene: convert it first with `meniscus convert SCENE.json -o SCENE.toml`"));
+        }
+        Some(method) => meniscus_io::scene::with_solver_method(&text, method).map_err(|e| invalid_override(&origin, &e))?,
+    };
+    let scene = parse_source(&text, kind, &origin, &name, path)?;
     Ok(SceneSource { scene, text, kind })
+}
+
+fn invalid_override(origin: &str, message: &str) -> SceneError {
+    SceneError::Invalid { origin: origin.into(), location: None, key: Some("solver.method".into()), message: message.into() }
 }
 
 /// Parses scene text; `path` (the scene file) locates the meshes it refers to (`None`: built-in scenes).

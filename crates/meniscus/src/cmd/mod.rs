@@ -57,6 +57,31 @@ pub fn chain_message(e: &anyhow::Error) -> String {
 /// Result of a subcommand.
 pub type CommandResult = Result<(), CommandError>;
 
+/// `--solver`: a solver method instead of the scene's `solver.method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Divergence-free SPH (Bender & Koschier 2017).
+    Dfsph,
+    /// Weakly compressible SPH (Müller et al. 2003).
+    Muller2003,
+    /// FLIP on a MAC grid (Zhu & Bridson 2005).
+    Flip,
+    /// APIC on a MAC grid (Jiang et al. 2015).
+    Apic,
+}
+
+impl SolverArg {
+    /// The scene-file name of the method.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dfsph => "dfsph",
+            Self::Muller2003 => "muller2003",
+            Self::Flip => "flip",
+            Self::Apic => "apic",
+        }
+    }
+}
+
 /// Shorthand: wrap an error as bad input.
 pub fn input_error(e: impl Into<anyhow::Error>) -> CommandError {
     CommandError::Input(e.into())

@@ -67,6 +67,9 @@ pub struct RunArgs {
     /// No progress bar; only the summary.
     #[arg(long, short)]
     pub quiet: bool,
+    /// The solver, instead of the scene's `solver.method` (TOML scenes; a resumed run keeps it).
+    #[arg(long, value_enum)]
+    pub solver: Option<super::SolverArg>,
 }
 
 impl RunArgs {
@@ -85,6 +88,7 @@ impl RunArgs {
             resume: None,
             surface: false,
             quiet: false,
+            solver: None,
         }
     }
 }
@@ -99,7 +103,7 @@ pub fn run(args: &RunArgs) -> CommandResult {
             simulate(resumed.run, resumed.world, resumed.writer, policy, args, false)
         })?;
     }
-    let source = load_scene_source(&args.scene).map_err(input_error)?;
+    let source = load_scene_source(&args.scene, args.solver.map(super::SolverArg::name)).map_err(input_error)?;
     let mut scene = source.scene;
     print_warnings(&args.scene, &scene.warnings);
     if let Some(limit) = args.max_particles {

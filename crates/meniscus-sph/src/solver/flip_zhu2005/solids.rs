@@ -194,9 +194,9 @@ impl GridSolids {
         walls.max(super::mac::trilinear(&self.nodes, dims, b, t))
     }
 
-    /// Puts every particle that ended inside a solid, or within `margin` (m) of one, back at `margin` from its
-    /// surface along the distance's gradient, and removes its velocity into the solid (relative to a moving
-    /// solid's face velocity). Returns how many it moved.
+    /// Puts every particle that ended inside a solid back at `margin` (m) from its surface along the distance's
+    /// gradient, and removes its velocity into the solid (relative to a moving solid's face velocity). Returns
+    /// how many it moved.
     pub(crate) fn push_out(
         &self,
         grid: &MacGrid,
@@ -211,7 +211,7 @@ impl GridSolids {
                 let mut moved = false;
                 for _ in 0..3 {
                     let s = self.distance(grid, *x);
-                    if s <= -margin {
+                    if s <= if moved { -0.5 * margin } else { 0.0 } {
                         break;
                     }
                     let n = self.gradient(grid, *x);

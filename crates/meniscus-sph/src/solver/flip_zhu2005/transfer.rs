@@ -2,7 +2,7 @@
 //! APIC: Jiang et al. 2015, eq. 11, with the affine term), the marker fraction at the cell centres, and the grid
 //! velocity back to the particles (FLIP/PIC blend, or APIC's velocity and affine matrix).
 
-use super::mac::{CellBuckets, FaceField, MacGrid, cells_around, face_offset};
+use super::mac::{CellBuckets, FaceField, MacGrid, cells_around};
 use crate::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -15,101 +15,85 @@ pub(crate) struct Markers<'a> {
     pub(crate) affine: &'a [[Vec3; 3]],
 }
 
-/// Trilinear weight of a particle at `p` for a sample at `x` (0 beyond one cell on any axis).
-#[inline]
-fn weight(p: Vec3, x: Vec3, inv_dx: Real) -> Real {
-    let d = ((p - x) * inv_dx).abs();
-    if d.x >= 1.0 || d.y >= 1.0 || d.z >= 1.0 {
-        return 0.0;
-    }
-    (1.0 - d.x) * (1.0 - d.y) * (1.0 - d.z)
-}
-
-/// Splats the particle velocities on the faces: `velocity` gets Σ w (vₐ + cₐ·(x_f − x_p)) / Σ w and `weight`
-/// Σ w (0 where no particle reaches). Each face gathers from the particles of its 2×3×3 cells in cell order, so
-/// the sums do not depend on the thread count.
-pub(crate) fn particles_to_faces(
+/// Splats the particles on the grid in one gather per cell: each cell's lower x, y and z faces get
+/// Σ w (vₐ + cₐ·(x_f − x_p)) / Σ w in `velocity` and Σ w in `weight` (0 where no particle reaches), and its
+/// centre the marker fraction F = Σ w / `per_cell` (the trilinear weights are a partition of unity, so F = ½ on
+/// a flat surface of a uniform block and 1 inside it). A cell reads the particles of its 3×3×3 cells in cell
+/// order, so the sums do not depend on the thread count. The faces on the grid's upper boundary (in the solid
+/// padding) stay zero.
+pub(crate) fn particles_to_grid(
     grid: &MacGrid,
     buckets: &CellBuckets,
     markers: Markers,
+    per_cell: Real,
     velocity: &mut FaceField,
     weight_sum: &mut FaceField,
+    fraction: &mut Vec<Real>,
 ) {
+    fraction.clear();
+    fraction.resize(grid.cells(), 0.0);
+    let sums: Vec<[Real; 7]> = (0..grid.cells()).into_par_iter().map(|c| gather_cell(grid, buckets, markers, c)).collect();
+    let inv = 1.0 / per_cell;
     for a in 0..3 {
         let dims = grid.face_dims(a);
-        let slab = dims[0] * dims[1];
-        velocity.comp[a].par_chunks_mut(slab).zip(weight_sum.comp[a].par_chunks_mut(slab)).enumerate().for_each(
-            |(k, (vel, wsum))| {
-                for j in 0..dims[1] {
-                    for i in 0..dims[0] {
-                        let (v, w) = gather_face(grid, buckets, markers, a, [i, j, k]);
-                        vel[i + dims[0] * j] = if w > 0.0 { v / w } else { 0.0 };
-                        wsum[i + dims[0] * j] = w;
-                    }
-                }
-            },
-        );
+        let (vel, wsum) = (&mut velocity.comp[a], &mut weight_sum.comp[a]);
+        vel.par_iter_mut().zip(wsum.par_iter_mut()).enumerate().for_each(|(f, (v, w))| {
+            let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+            if i[a] == grid.n[a] {
+                (*v, *w) = (0.0, 0.0);
+                return;
+            }
+            let s = &sums[grid.cell_index(i)];
+            *w = s[1 + 2 * a];
+            *v = if *w > 0.0 { s[2 * a] / *w } else { 0.0 };
+        });
     }
+    fraction.par_iter_mut().zip(sums.par_iter()).for_each(|(f, s)| *f = s[6] * inv);
 }
 
-/// Σ w (vₐ + cₐ·(x_f − x_p)) and Σ w over the particles near face `f` of component `a`.
+/// For cell `c`: (Σ w v, Σ w) of its lower x, y and z faces, then Σ w at its centre.
 #[inline]
-fn gather_face(grid: &MacGrid, buckets: &CellBuckets, m: Markers, a: usize, f: [usize; 3]) -> (Real, Real) {
-    let x = grid.face_position(a, f);
-    let r = cells_around(grid, f, face_offset(a));
-    let (mut v, mut w) = (0.0, 0.0);
+fn gather_cell(grid: &MacGrid, buckets: &CellBuckets, m: Markers, c: usize) -> [Real; 7] {
+    let cell = grid.cell_at(c);
+    let centre = grid.cell_centre(cell);
+    let r = cells_around(grid, cell, Vec3::splat(0.5));
+    let mut out = [0.0; 7];
     for ck in r[2].0..=r[2].1 {
         for cj in r[1].0..=r[1].1 {
             let row = grid.cell_index([r[0].0, cj, ck]);
             let span = buckets.start[row] as usize..buckets.start[row + r[0].1 - r[0].0 + 1] as usize;
             for p in span {
-                let wp = weight(m.positions[p], x, grid.inv_dx);
-                if wp > 0.0 {
-                    let mut vp = m.velocities[p][a];
-                    if !m.affine.is_empty() {
-                        vp += m.affine[p][a].dot(x - m.positions[p]);
+                let x = m.positions[p];
+                let d = (x - centre) * grid.inv_dx;
+                if d.abs().max_element() >= 1.5 {
+                    continue;
+                }
+                let tent = |t: Real| (1.0 - t.abs()).max(0.0);
+                let t = [tent(d.x), tent(d.y), tent(d.z)];
+                // The lower face of axis a is half a cell below the centre along a.
+                let lower = [tent(d.x + 0.5), tent(d.y + 0.5), tent(d.z + 0.5)];
+                out[6] += t[0] * t[1] * t[2];
+                for a in 0..3 {
+                    let w = match a {
+                        0 => lower[0] * t[1] * t[2],
+                        1 => t[0] * lower[1] * t[2],
+                        _ => t[0] * t[1] * lower[2],
+                    };
+                    if w > 0.0 {
+                        let mut v = m.velocities[p][a];
+                        if !m.affine.is_empty() {
+                            let mut xf = centre;
+                            xf[a] -= 0.5 * grid.dx;
+                            v += m.affine[p][a].dot(xf - x);
+                        }
+                        out[2 * a] += w * v;
+                        out[2 * a + 1] += w;
                     }
-                    v += wp * vp;
-                    w += wp;
                 }
             }
         }
     }
-    (v, w)
-}
-
-/// The marker fraction F at every cell centre: Σ w over the particles divided by `per_cell` (the markers a
-/// full cell holds). The trilinear weights are a partition of unity, so F = ½ lies on a flat surface of a
-/// uniform block and F = 1 inside it.
-pub(crate) fn marker_fraction(
-    grid: &MacGrid,
-    buckets: &CellBuckets,
-    positions: &[Vec3],
-    per_cell: Real,
-    out: &mut Vec<Real>,
-) {
-    out.clear();
-    out.resize(grid.cells(), 0.0);
-    let slab = grid.n[0] * grid.n[1];
-    let inv = 1.0 / per_cell;
-    out.par_chunks_mut(slab).enumerate().for_each(|(k, fraction)| {
-        for j in 0..grid.n[1] {
-            for i in 0..grid.n[0] {
-                let c = [i, j, k];
-                let x = grid.cell_centre(c);
-                let r = cells_around(grid, c, Vec3::splat(0.5));
-                let mut w = 0.0;
-                for ck in r[2].0..=r[2].1 {
-                    for cj in r[1].0..=r[1].1 {
-                        let row = grid.cell_index([r[0].0, cj, ck]);
-                        let span = buckets.start[row] as usize..buckets.start[row + r[0].1 - r[0].0 + 1] as usize;
-                        w += positions[span].iter().map(|&p| weight(p, x, grid.inv_dx)).sum::<Real>();
-                    }
-                }
-                fraction[i + grid.n[0] * j] = w * inv;
-            }
-        }
-    });
+    out
 }
 
 /// How the grid velocity goes back to the particles.
