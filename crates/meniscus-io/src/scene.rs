@@ -5,8 +5,8 @@ use crate::builtin::{BUILTIN_SCENES, builtin_scene};
 use crate::scene_error::{SceneError, at_key, from_toml_error};
 use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::{
-    Aabb, BoundaryModel, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties, Muller2003Params, Real, SolverConfig,
-    TimeStepParams, Vec3, WorldConfig,
+    Aabb, BoundaryModel, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties, Muller2003Params, Real,
+    SolverConfig, TimeStepParams, Vec3, WorldConfig,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -415,10 +415,12 @@ impl SceneFile {
             SolverMethod::Flip | SolverMethod::Apic => {
                 let transfer =
                     if self.solver.method == SolverMethod::Apic { FlipTransfer::Apic } else { FlipTransfer::Flip };
-                SolverConfig::Flip(self.solver.flip.as_ref().map_or_else(
-                    || FlipParams { transfer, ..FlipParams::default() },
-                    |s| s.params(transfer),
-                ))
+                SolverConfig::Flip(
+                    self.solver
+                        .flip
+                        .as_ref()
+                        .map_or_else(|| FlipParams { transfer, ..FlipParams::default() }, |s| s.params(transfer)),
+                )
             }
             SolverMethod::Dfsph => SolverConfig::Dfsph(DfsphParams {
                 boundary: model,

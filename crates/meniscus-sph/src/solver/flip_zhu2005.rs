@@ -78,6 +78,12 @@ struct Buffers {
     fraction: Vec<Real>,
     cell_pressure: Vec<Real>,
     poisson: Poisson,
+    /// The solutions of the pressure solve (m/s) and of the density correction (m), per liquid cell.
+    pressure: Vec<f64>,
+    correction: Vec<f64>,
+    /// The density correction's displacement on the faces (m).
+    shift: FaceField,
+    shift_valid: [Vec<bool>; 3],
 }
 
 impl Flip {
@@ -147,10 +153,18 @@ impl Flip {
         let markers =
             Markers { positions: &particles.positions, velocities: &particles.velocities, affine: &self.affine };
         let (grid, per_cell) = (&self.grid, self.per_cell);
-        transfer::particles_to_grid(grid, &b.buckets, markers, per_cell, &mut b.velocity, &mut b.weight, &mut b.fraction);
+        transfer::particles_to_grid(
+            grid,
+            &b.buckets,
+            markers,
+            per_cell,
+            &mut b.velocity,
+            &mut b.weight,
+            &mut b.fraction,
+        );
     }
 
-    /// Gravity, the projection and the extrapolation on the grid velocity.
+    /// Gravity, the projection and the extrapolation on the grid velocity; the markers' density correction.
     fn project(&mut self, gravity: Vec3, dt: Real, rest_density: Real) {
         let b = &mut self.buffers;
         if self.params.transfer == FlipTransfer::Flip {
@@ -160,31 +174,48 @@ impl Flip {
             let g = gravity[a] * dt;
             b.velocity.comp[a].par_iter_mut().for_each(|u| *u += g);
         }
-        let t0 = std::time::Instant::now();
-        let t1 = std::time::Instant::now();
-        let rhs = b.poisson.assemble(&self.grid, &b.fraction, &self.solids, &b.velocity);
-        let tolerance = (self.params.pressure_tolerance * self.grid.dx / dt) as f64;
-        let t2 = std::time::Instant::now();
-        let (iterations, residual) = b.poisson.solve(&rhs, tolerance, self.params.max_pressure_iterations);
-        let t3 = std::time::Instant::now();
-        for a in 0..3 {
-            b.valid[a].clear();
-            b.valid[a].resize(b.velocity.comp[a].len(), false);
-        }
-        let volume = b.poisson.project(&self.grid, &b.fraction, &self.solids, &mut b.velocity, &b.weight, &mut b.valid);
+        let (grid, solids) = (&self.grid, &self.solids);
+        let rhs = b.poisson.assemble(grid, &b.fraction, solids, Some(&b.velocity));
+        let tolerance = (self.params.pressure_tolerance * grid.dx / dt) as f64;
+        let max = self.params.max_pressure_iterations;
+        let (iterations, residual) = b.poisson.solve(&rhs, tolerance, max, &mut b.pressure);
+        b.poisson.subtract_gradient(grid, &b.fraction, solids, &b.pressure, &mut b.velocity, &mut b.valid);
         let layers = self.params.cfl_cells.ceil() as usize + 2;
-        extrapolate::extrapolate(&self.grid, &mut b.velocity, &mut b.valid, layers, &self.solids);
-        let t4 = std::time::Instant::now();
-        b.poisson.pressures(&self.grid, &self.solids, rest_density, dt, &mut b.cell_pressure);
-        if std::env::var_os("FLIP_TIMING").is_some() {
-            eprintln!("  fraction {:?} assemble {:?} solve {:?} project+extrap {:?} pressures {:?}", t1 - t0, t2 - t1, t3 - t2, t4 - t3, t4.elapsed());
-        }
+        extrapolate::extrapolate(grid, &mut b.velocity, &mut b.valid, layers, solids);
+        b.poisson.pressures(grid, solids, &b.pressure, rest_density, dt, &mut b.cell_pressure);
+        let cell = grid.dx.powi(3) as f64;
+        let volume = (b.fraction.par_iter().map(|&f| f.min(1.0) as f64).sum::<f64>() * cell) as Real;
         self.last = GridReport {
             liquid_volume: volume,
             liquid_cells: b.poisson.cells.len(),
             iterations,
-            residual: (residual * dt as f64 / self.grid.dx as f64) as Real,
+            residual: (residual * dt as f64 / grid.dx as f64) as Real,
         };
+    }
+
+    /// The marker-density correction on the advected markers (Kugelstadt et al. 2019): markers are binned again,
+    /// and a Poisson solve with the same operator as the pressure's moves them out of the cells they fill
+    /// beyond one full cell (and into the interior cells they left under-full). Positions only: velocities
+    /// are untouched. Returns the markers then put back out of a solid, and the iterations.
+    fn correct_density(&mut self, particles: &mut FluidParticles) -> (usize, u32) {
+        let b = &mut self.buffers;
+        let (grid, solids) = (&self.grid, &self.solids);
+        b.buckets.sort(grid, &particles.positions, &mut b.perm);
+        particles.permute_with(&b.perm, &mut b.scratch);
+        if !self.affine.is_empty() {
+            permute_into(&mut self.affine, &b.perm, &mut b.affine_scratch);
+        }
+        transfer::marker_fraction(grid, &b.buckets, &particles.positions, self.per_cell, &mut b.fraction);
+        b.poisson.assemble(grid, &b.fraction, solids, None);
+        let rhs = b.poisson.density_rhs(&b.fraction, grid.dx);
+        let tolerance = (self.params.pressure_tolerance * grid.dx) as f64;
+        let (iterations, _) = b.poisson.solve(&rhs, tolerance, self.params.max_pressure_iterations, &mut b.correction);
+        b.shift.reset(grid);
+        b.poisson.subtract_gradient(grid, &b.fraction, solids, &b.correction, &mut b.shift, &mut b.shift_valid);
+        let shift = &b.shift;
+        particles.positions.par_iter_mut().for_each(|x| *x += shift.sample(grid, *x));
+        let margin = 0.25 * self.marker_spacing;
+        (solids.push_out(grid, margin, &mut particles.positions, &mut particles.velocities), iterations)
     }
 
     /// Grid → markers, advection, solids, and the markers' pressures.
@@ -261,22 +292,18 @@ impl Solver for Flip {
         if !self.moving.is_empty() {
             self.moving.place(t_end);
         }
-        let t0 = std::time::Instant::now();
         self.to_grid(particles);
-        let t1 = std::time::Instant::now();
         self.project(env.gravity, dt, env.fluid.rest_density);
-        let t2 = std::time::Instant::now();
         let pushed = self.to_particles(particles, dt);
-        if std::env::var_os("FLIP_TIMING").is_some() {
-            eprintln!("p2g {:?} project {:?} g2p {:?} its {}", t1 - t0, t2 - t1, t2.elapsed(), self.last.iterations);
-        }
+        let (pushed_again, correction_iterations) = self.correct_density(particles);
         particles.densities.par_iter_mut().for_each(|d| *d = env.fluid.rest_density);
         self.time += dt as f64;
         StepReport {
             dt,
             pressure_iterations: self.last.iterations,
+            divergence_iterations: correction_iterations,
             final_divergence_error: self.last.residual,
-            wall_guard_hits: pushed,
+            wall_guard_hits: pushed + pushed_again,
             ..StepReport::default()
         }
     }

@@ -48,16 +48,26 @@ pub fn load_scene_source(name_or_path: &str, solver: Option<&str>) -> Result<Sce
     let text = match solver {
         None => text,
         Some(_) if kind == SceneKind::SplishSplashJson => {
-            return Err(invalid_override(&origin, "--solver needs a TOML scene: convert it first with `meniscus convert SCENE.json -o SCENE.toml`"));
+            return Err(invalid_override(
+                &origin,
+                "--solver needs a TOML scene: convert it first with `meniscus convert SCENE.json -o SCENE.toml`",
+            ));
         }
-        Some(method) => meniscus_io::scene::with_solver_method(&text, method).map_err(|e| invalid_override(&origin, &e))?,
+        Some(method) => {
+            meniscus_io::scene::with_solver_method(&text, method).map_err(|e| invalid_override(&origin, &e))?
+        }
     };
     let scene = parse_source(&text, kind, &origin, &name, path)?;
     Ok(SceneSource { scene, text, kind })
 }
 
 fn invalid_override(origin: &str, message: &str) -> SceneError {
-    SceneError::Invalid { origin: origin.into(), location: None, key: Some("solver.method".into()), message: message.into() }
+    SceneError::Invalid {
+        origin: origin.into(),
+        location: None,
+        key: Some("solver.method".into()),
+        message: message.into(),
+    }
 }
 
 /// Parses scene text; `path` (the scene file) locates the meshes it refers to (`None`: built-in scenes).

@@ -160,6 +160,7 @@ fn simulate(
     let (steps_before, end_time, fps, format) = (world.steps(), run.end_time, run.fps, run.format);
     let bar = progress_bar(args.quiet, end_time);
     let mut density = DensityErrors::default();
+    let mut volume = GridVolume::default();
     let frame_time = |k: usize| k as Real / fps;
     let surfacer = args.surface.then(crate::surface::FrameSurfacer::default);
     let pose_path = writer.frames_dir().join("bodies.csv");
@@ -198,6 +199,7 @@ fn simulate(
             }
         };
         density.record(&stats);
+        volume.record(&world);
         probes.after_step(&world)?;
         if let Some(warning) = world.take_warning() {
             bar.suspend(|| eprintln!("warning: {warning}"));
@@ -215,7 +217,38 @@ fn simulate(
     }
     bar.finish_and_clear();
     print_summary(&world, &writer, started.elapsed(), &density, outcome.is_err(), steps_before);
+    volume.print();
     outcome
+}
+
+/// The grid solver's liquid volume over the run (m³): after the first step, the last, the extremes.
+#[derive(Debug, Default)]
+struct GridVolume {
+    seen: Option<(Real, Real, Real, Real)>,
+}
+
+impl GridVolume {
+    fn record(&mut self, world: &World) {
+        let Some(report) = world.grid_report() else { return };
+        let v = report.liquid_volume;
+        self.seen = Some(match self.seen {
+            None => (v, v, v, v),
+            Some((first, _, lo, hi)) => (first, v, lo.min(v), hi.max(v)),
+        });
+    }
+
+    fn print(&self) {
+        if let Some((first, last, lo, hi)) = self.seen {
+            let pct = |v: Real| 100.0 * (v - first) / first;
+            println!(
+                "liquid volume on the grid: {first:.6} m³ after the first step, {last:.6} m³ now ({:+.2} %), from \
+                 {:+.2} % to {:+.2} % on the way",
+                pct(last),
+                pct(lo),
+                pct(hi)
+            );
+        }
+    }
 }
 
 /// The scene's probes and `probes.csv`: a row after the first step at or past each multiple of 1/`rate` (the

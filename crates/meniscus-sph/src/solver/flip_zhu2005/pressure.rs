@@ -31,8 +31,6 @@ pub(crate) struct Poisson {
     plus_of: Vec<[u32; 3]>,
     minus_of: Vec<[u32; 3]>,
     precon: Vec<f64>,
-    /// The solution x per unknown (m/s).
-    pub(crate) solution: Vec<f64>,
 }
 
 /// The ghost-fluid fraction θ from a liquid cell of fraction `inside` towards an air cell of fraction `outside`.
@@ -48,7 +46,7 @@ impl Poisson {
         grid: &MacGrid,
         fraction: &[Real],
         solids: &GridSolids,
-        u: &FaceField,
+        u: Option<&FaceField>,
     ) -> Vec<f64> {
         let open = &solids.open;
         let face = |a: usize, c: [usize; 3], plus: bool| {
@@ -92,7 +90,9 @@ impl Poisson {
                     for (sign, step) in [(1.0f64, 1isize), (-1.0, -1)] {
                         let f = face(a, c, step > 0);
                         let w = open.comp[a][f] as f64;
-                        div += sign * (w * u.comp[a][f] as f64 + (1.0 - w) * solids.velocity.comp[a][f] as f64);
+                        if let Some(u) = u {
+                            div += sign * (w * u.comp[a][f] as f64 + (1.0 - w) * solids.velocity.comp[a][f] as f64);
+                        }
                         if w == 0.0 {
                             continue;
                         }
@@ -201,16 +201,15 @@ impl Poisson {
         });
     }
 
-    /// Solves A x = rhs to max |r| ≤ `tolerance` (m/s); returns the iterations and the final max |r|.
-    pub(crate) fn solve(&mut self, rhs: &[f64], tolerance: f64, max_iterations: u32) -> (u32, f64) {
+    /// Solves A x = rhs (one value per liquid cell) to max |r| ≤ `tolerance`; returns the iterations and the
+    /// final max |r|.
+    pub(crate) fn solve(&self, rhs: &[f64], tolerance: f64, max_iterations: u32, x: &mut Vec<f64>) -> (u32, f64) {
         let n = rhs.len();
-        let mut x = std::mem::take(&mut self.solution);
         x.clear();
         x.resize(n, 0.0);
         let mut r = rhs.to_vec();
         let mut residual = max_abs(&r);
         if residual <= tolerance || n == 0 {
-            self.solution = x;
             return (0, residual);
         }
         let (mut z, mut q) = (vec![0.0; n], vec![0.0; n]);
@@ -234,69 +233,67 @@ impl Poisson {
             sigma = sigma_new;
             s.par_iter_mut().zip(z.par_iter()).for_each(|(s, z)| *s = z + beta * *s);
         }
-        self.solution = x;
         (iterations, residual)
     }
 
-    /// Subtracts the pressure gradient from every face next to a liquid cell; `valid` marks the faces that then
-    /// hold a velocity (next to liquid, or reached by a particle). Returns the grid's liquid volume (m³).
-    pub(crate) fn project(
+    /// The right-hand side of the marker-density correction: each liquid cell's marker fraction error F − 1
+    /// times Δx, the outflow that brings it back to one full cell (Kugelstadt, Longva, Thuerey & Bender 2019,
+    /// "Implicit density projection for volume conserving liquids", TVCG). A cell next to the air (or a
+    /// partially open one) may be less than full, so only its excess counts there.
+    pub(crate) fn density_rhs(&self, fraction: &[Real], dx: Real) -> Vec<f64> {
+        self.cells
+            .par_iter()
+            .enumerate()
+            .map(|(k, &c)| {
+                let f = fraction[c as usize];
+                let interior =
+                    self.diag[k] >= 6.0 && (0..3).all(|a| self.plus_of[k][a] != NONE && self.minus_of[k][a] != NONE);
+                let error = if interior { f - 1.0 } else { (f - 1.0).max(0.0) };
+                (error * dx) as f64
+            })
+            .collect()
+    }
+
+    /// Subtracts the gradient of the solution `x` (ghost values towards the air) from every open face next to a
+    /// liquid cell; `valid` marks those faces, the only ones that then hold a value.
+    pub(crate) fn subtract_gradient(
         &self,
         grid: &MacGrid,
         fraction: &[Real],
         solids: &GridSolids,
+        x: &[f64],
         u: &mut FaceField,
-        weight: &FaceField,
         valid: &mut [Vec<bool>; 3],
-    ) -> Real {
+    ) {
         let x_of = |c: usize| {
             let k = self.unknown[c];
-            if k == NONE { None } else { Some(self.solution[k as usize] as Real) }
+            if k == NONE { None } else { Some(x[k as usize] as Real) }
         };
-        let mut surface = 0.0f64;
         for a in 0..3 {
             let dims = grid.face_dims(a);
             let open = &solids.open.comp[a];
-            let sum: f64 = u.comp[a]
-                .par_iter_mut()
-                .zip(valid[a].par_iter_mut())
-                .enumerate()
-                .map(|(f, (uf, ok))| {
-                    let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
-                    *ok = weight.comp[a][f] > 0.0 && open[f] > 0.0;
-                    if open[f] == 0.0 || i[a] == 0 || i[a] == grid.n[a] {
-                        return 0.0;
-                    }
-                    let r = grid.cell_index(i);
-                    let mut l = i;
-                    l[a] -= 1;
-                    let l = grid.cell_index(l);
-                    let (xl, xr) = (x_of(l), x_of(r));
-                    let (jump, offset) = match (xl, xr) {
-                        (Some(xl), Some(xr)) => (xr - xl, 0.0),
-                        (Some(xl), None) => {
-                            let t = theta(fraction[l], fraction[r]);
-                            (-xl / t, t - 0.5)
-                        }
-                        (None, Some(xr)) => {
-                            let t = theta(fraction[r], fraction[l]);
-                            (xr / t, t - 0.5)
-                        }
-                        (None, None) => return 0.0,
-                    };
-                    *uf -= jump;
-                    *ok = true;
-                    (offset * open[f]) as f64
-                })
-                .chunks(CHUNK)
-                .map(|c| c.iter().sum::<f64>())
-                .collect::<Vec<f64>>()
-                .iter()
-                .sum();
-            surface += sum;
+            valid[a].clear();
+            valid[a].resize(u.comp[a].len(), false);
+            u.comp[a].par_iter_mut().zip(valid[a].par_iter_mut()).enumerate().for_each(|(f, (uf, ok))| {
+                let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+                if open[f] == 0.0 || i[a] == 0 || i[a] == grid.n[a] {
+                    return;
+                }
+                let r = grid.cell_index(i);
+                let mut l = i;
+                l[a] -= 1;
+                let l = grid.cell_index(l);
+                let (xl, xr) = (x_of(l), x_of(r));
+                let jump = match (xl, xr) {
+                    (Some(xl), Some(xr)) => xr - xl,
+                    (Some(xl), None) => -xl / theta(fraction[l], fraction[r]),
+                    (None, Some(xr)) => xr / theta(fraction[r], fraction[l]),
+                    (None, None) => return,
+                };
+                *uf -= jump;
+                *ok = true;
+            });
         }
-        let cell = (grid.dx as f64).powi(3);
-        ((self.cells.len() as f64 + surface) * cell) as Real
     }
 
     /// Pressure (Pa) at every cell: ρ₀ Δx / Δt · x in the liquid, 0 in the air, NaN in cells closed on every
@@ -305,6 +302,7 @@ impl Poisson {
         &self,
         grid: &MacGrid,
         solids: &GridSolids,
+        x: &[f64],
         rest_density: Real,
         dt: Real,
         out: &mut Vec<Real>,
@@ -328,7 +326,7 @@ impl Poisson {
         });
         let scale = (rest_density * grid.dx / dt) as f64;
         for (k, &c) in self.cells.iter().enumerate() {
-            out[c as usize] = (self.solution[k] * scale) as Real;
+            out[c as usize] = (x[k] * scale) as Real;
         }
     }
 }

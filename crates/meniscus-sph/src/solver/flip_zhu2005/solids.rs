@@ -164,7 +164,8 @@ impl GridSolids {
         let nd = grid.node_dims();
         let node = |v: [usize; 3]| {
             let s = self.nodes[v[0] + nd[0] * (v[1] + nd[1] * v[2])];
-            s.max(container_distance(&self.container, grid.node_position(v)))
+            // A face on a container wall is closed however the node positions round (1.2 − 1 ulp is still wall).
+            s.max(container_distance(&self.container, grid.node_position(v)) + 1.0e-3 * grid.dx)
         };
         for a in 0..3 {
             let dims = grid.face_dims(a);

@@ -32,7 +32,8 @@ pub(crate) fn particles_to_grid(
 ) {
     fraction.clear();
     fraction.resize(grid.cells(), 0.0);
-    let sums: Vec<[Real; 7]> = (0..grid.cells()).into_par_iter().map(|c| gather_cell(grid, buckets, markers, c)).collect();
+    let sums: Vec<[Real; 7]> =
+        (0..grid.cells()).into_par_iter().map(|c| gather_cell(grid, buckets, markers, c)).collect();
     let inv = 1.0 / per_cell;
     for a in 0..3 {
         let dims = grid.face_dims(a);
@@ -94,6 +95,38 @@ fn gather_cell(grid: &MacGrid, buckets: &CellBuckets, m: Markers, c: usize) -> [
         }
     }
     out
+}
+
+/// The marker fraction F alone at every cell centre (see [`particles_to_grid`]).
+pub(crate) fn marker_fraction(
+    grid: &MacGrid,
+    buckets: &CellBuckets,
+    positions: &[Vec3],
+    per_cell: Real,
+    out: &mut Vec<Real>,
+) {
+    out.clear();
+    out.resize(grid.cells(), 0.0);
+    let inv = 1.0 / per_cell;
+    out.par_iter_mut().enumerate().for_each(|(c, fraction)| {
+        let cell = grid.cell_at(c);
+        let centre = grid.cell_centre(cell);
+        let r = cells_around(grid, cell, Vec3::splat(0.5));
+        let mut w = 0.0;
+        for ck in r[2].0..=r[2].1 {
+            for cj in r[1].0..=r[1].1 {
+                let row = grid.cell_index([r[0].0, cj, ck]);
+                let span = buckets.start[row] as usize..buckets.start[row + r[0].1 - r[0].0 + 1] as usize;
+                for &x in &positions[span] {
+                    let d = ((x - centre) * grid.inv_dx).abs();
+                    if d.max_element() < 1.0 {
+                        w += (1.0 - d.x) * (1.0 - d.y) * (1.0 - d.z);
+                    }
+                }
+            }
+        }
+        *fraction = w * inv;
+    });
 }
 
 /// How the grid velocity goes back to the particles.
