@@ -56,6 +56,23 @@ pub fn load_or_build(config: &WorldConfig, dir: &Path) -> Result<Option<CachedMa
     Ok(Some((maps, report, warning)))
 }
 
+/// What [`build_world`] did with the cache: the counts and a warning if it could not be written.
+pub type CacheOutcome = (CacheReport, Option<String>);
+
+/// The world of `config`, its volume maps (if it has any) read from or written to the cache folder `dir`
+/// ([`load_or_build`]); with `dir` `None` they are built and not kept. The outcome is `None` when nothing was
+/// cached (no maps, or no folder). Shared by `meniscus run` and the Python package.
+pub fn build_world(config: &WorldConfig, dir: Option<&Path>) -> Result<(World, Option<CacheOutcome>), ConfigError> {
+    let cached = match dir {
+        Some(dir) => load_or_build(config, dir)?,
+        None => None,
+    };
+    match cached {
+        None => Ok((World::new(config.clone())?, None)),
+        Some((maps, report, warning)) => Ok((World::with_maps(config.clone(), Some(maps))?, Some((report, warning)))),
+    }
+}
+
 /// The cache folder of a run writing to `out`.
 pub fn cache_dir(out: &Path) -> PathBuf {
     out.join("volume_maps")

@@ -12,6 +12,7 @@
 
 mod buffers;
 pub mod camera;
+pub mod camera_spec;
 pub mod colormap;
 pub mod compare;
 pub mod globals;
@@ -29,6 +30,7 @@ mod solids;
 mod surface;
 
 pub use camera::{Camera, CameraMatrices, FlyCamera, Movement, OrbitCamera};
+pub use camera_spec::parse_camera;
 pub use colormap::{ColorField, ColorMap, ColorRange};
 pub use gpu::{GpuContext, RenderError};
 pub use headless::{HEADLESS_FORMAT, HeadlessRenderer, RgbaImage};

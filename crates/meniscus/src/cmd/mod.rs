@@ -72,22 +72,20 @@ pub fn failure(e: impl Into<anyhow::Error>) -> CommandError {
 pub fn build_world(config: &meniscus_sph::WorldConfig, out: &std::path::Path) -> anyhow::Result<meniscus_sph::World> {
     let cache = meniscus_io::map_cache::cache_dir(out);
     let started = std::time::Instant::now();
-    match meniscus_io::map_cache::load_or_build(config, &cache)? {
-        None => Ok(meniscus_sph::World::new(config.clone())?),
-        Some((maps, report, warning)) => {
-            if let Some(w) = warning {
-                eprintln!("warning: {w}");
-            }
-            eprintln!(
-                "volume maps: {} read from {}, {} built, in {:.2} s",
-                report.read,
-                cache.display(),
-                report.built,
-                started.elapsed().as_secs_f64()
-            );
-            Ok(meniscus_sph::World::with_maps(config.clone(), Some(maps))?)
+    let (world, outcome) = meniscus_io::map_cache::build_world(config, Some(&cache))?;
+    if let Some((report, warning)) = outcome {
+        if let Some(w) = warning {
+            eprintln!("warning: {w}");
         }
+        eprintln!(
+            "volume maps: {} read from {}, {} built, in {:.2} s",
+            report.read,
+            cache.display(),
+            report.built,
+            started.elapsed().as_secs_f64()
+        );
     }
+    Ok(world)
 }
 
 /// Prints a scene's import warnings to stderr.

@@ -7,7 +7,7 @@ use anyhow::{Context, anyhow};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use meniscus_render::{
-    Camera, ColorField, ColorMap, HeadlessRenderer, OrbitCamera, RenderMode, RenderSettings, RgbaImage, SceneView,
+    Camera, ColorField, ColorMap, HeadlessRenderer, RenderMode, RenderSettings, RgbaImage, SceneView,
 };
 use meniscus_sph::{Aabb, Frame, Real, Vec3, World};
 use std::path::PathBuf;
@@ -74,38 +74,10 @@ fn parse_map(s: &str) -> Result<ColorMap, String> {
         .ok_or_else(|| format!("unknown colour map '{s}' (expected viridis, turbo or ice)"))
 }
 
-/// The camera for `spec` (a preset name or six comma-separated numbers) around `container`.
+/// The camera for `spec` (a preset name or six comma-separated numbers) around `container`; the error
+/// names the `--camera` option.
 pub fn parse_camera(spec: &str, container: &Aabb) -> Result<Camera, String> {
-    let mut orbit = OrbitCamera::framing(container.center(), container.size());
-    let (yaw, pitch) = match spec {
-        "iso" => (orbit.yaw, orbit.pitch),
-        "front" => (90.0, 8.0),
-        "side" => (0.0, 8.0),
-        "top" => (90.0, 89.0),
-        _ => {
-            let v: Vec<f32> = spec
-                .split(',')
-                .map(|x| x.trim().parse::<f32>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| format!("--camera '{spec}': expected iso, front, side, top or ex,ey,ez,tx,ty,tz"))?;
-            let [ex, ey, ez, tx, ty, tz] = v[..] else {
-                return Err(format!("--camera '{spec}': expected six numbers ex,ey,ez,tx,ty,tz"));
-            };
-            let (eye, target) = (Vec3::new(ex, ey, ez), Vec3::new(tx, ty, tz));
-            let d = eye - target;
-            if !d.is_finite() || d.length() <= 1e-6 {
-                return Err(format!("--camera '{spec}': eye and target must differ"));
-            }
-            let n = d.normalize();
-            let (yaw, pitch) = (n.z.atan2(n.x).to_degrees(), n.y.asin().to_degrees());
-            let max = d.length().max(orbit.max_distance);
-            orbit = OrbitCamera::new(target, d.length(), yaw, pitch, d.length().min(orbit.min_distance), max);
-            return Ok(Camera::Orbit(orbit));
-        }
-    };
-    orbit.yaw = yaw;
-    orbit.pitch = pitch;
-    Ok(Camera::Orbit(orbit))
+    meniscus_render::parse_camera(spec, container).map_err(|m| format!("--{m}"))
 }
 
 /// The liquid surface of `frame` for the surface modes.
