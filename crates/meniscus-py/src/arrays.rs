@@ -60,8 +60,8 @@ fn refresh_scalar(py: Python<'_>, slot: &mut Option<Py<PyArray1<Real>>>, data: &
 }
 
 fn fill_vec3(array: &Bound<'_, PyArray2<Real>>, data: &[Vec3]) {
-    // SAFETY: the array is one this module created (C-contiguous, owning its data, read-only to Python so no
-    // Python code writes it); the GIL is held and no Rust borrow of it exists while we write.
+    // SAFETY: the array is one this module created (C-contiguous; it, or the owner it views, read-only to
+    // Python, so no Python code writes it); the GIL is held and no Rust borrow of it exists while we write.
     if let Ok(dst) = unsafe { array.as_slice_mut() } {
         for (d, v) in dst.chunks_exact_mut(3).zip(data) {
             d.copy_from_slice(&v.to_array());
@@ -76,12 +76,14 @@ fn fill_scalar(array: &Bound<'_, PyArray1<Real>>, data: &[Real]) {
     }
 }
 
-/// Clears the array's WRITEABLE flag (numpy then refuses writes and refuses to set it again on views).
-fn freeze(array: &Bound<'_, PyAny>) -> PyResult<()> {
-    let kwargs = PyDict::new(array.py());
+/// A read-only view of `owner` after clearing `owner`'s WRITEABLE flag: numpy refuses writes through the view
+/// and refuses to make it (or any view of it) writeable again, since the memory's owner is not. The owner
+/// itself stays private (reachable only as the view's `base`), so Python cannot re-enable writes on it.
+fn read_only_view<'py>(owner: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let kwargs = PyDict::new(owner.py());
     kwargs.set_item("write", false)?;
-    array.call_method("setflags", (), Some(&kwargs))?;
-    Ok(())
+    owner.call_method("setflags", (), Some(&kwargs))?;
+    owner.call_method0("view")
 }
 
 /// The N × 3 mirror of `data` in `slot`, created (filled, read-only) if there is none.
@@ -93,11 +95,11 @@ pub fn vec3_view<'py>(
     if let Some(array) = slot {
         return Ok(array.bind(py).clone());
     }
-    let array = PyArray2::<Real>::zeros(py, [data.len(), 3], false);
-    fill_vec3(&array, data);
-    freeze(array.as_any())?;
-    *slot = Some(array.clone().unbind());
-    Ok(array)
+    let owner = PyArray2::<Real>::zeros(py, [data.len(), 3], false);
+    fill_vec3(&owner, data);
+    let view = read_only_view(owner.as_any())?.cast_into::<PyArray2<Real>>()?;
+    *slot = Some(view.clone().unbind());
+    Ok(view)
 }
 
 /// The N mirror of `data` in `slot`, created (filled, read-only) if there is none.
@@ -109,11 +111,11 @@ pub fn scalar_view<'py>(
     if let Some(array) = slot {
         return Ok(array.bind(py).clone());
     }
-    let array = PyArray1::<Real>::zeros(py, data.len(), false);
-    fill_scalar(&array, data);
-    freeze(array.as_any())?;
-    *slot = Some(array.clone().unbind());
-    Ok(array)
+    let owner = PyArray1::<Real>::zeros(py, data.len(), false);
+    fill_scalar(&owner, data);
+    let view = read_only_view(owner.as_any())?.cast_into::<PyArray1<Real>>()?;
+    *slot = Some(view.clone().unbind());
+    Ok(view)
 }
 
 /// A fresh N × 3 array holding a copy of `data`.
@@ -127,9 +129,9 @@ pub fn vec3_copy<'py>(py: Python<'py>, data: &[Vec3]) -> Bound<'py, PyArray2<Rea
 pub fn vec3s_from(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Vec3>> {
     let np = obj.py().import("numpy")?;
     let array = np.call_method1("ascontiguousarray", (obj, "float32"))?;
-    let array = array.cast_into::<PyArray2<Real>>().map_err(|_| {
-        crate::errors::value_error(format!("{what} must be a 2-D array of shape (N, 3)"))
-    })?;
+    let array = array
+        .cast_into::<PyArray2<Real>>()
+        .map_err(|_| crate::errors::value_error(format!("{what} must be a 2-D array of shape (N, 3)")))?;
     let shape = array.shape();
     if shape[1] != 3 {
         return Err(crate::errors::value_error(format!("{what} must have shape (N, 3), got {shape:?}")));

@@ -13,8 +13,8 @@ mod errors;
 mod files;
 mod mesh;
 mod render;
-mod state;
 mod scene;
+mod state;
 mod world;
 
 use pyo3::prelude::*;

@@ -20,12 +20,7 @@ pub fn frame_params(radius: Real) -> (SurfaceParams, TaubinParams) {
 }
 
 /// Reconstructs and smooths the surface of `points`, GIL released.
-pub fn mesh_of(
-    py: Python<'_>,
-    points: &[Vec3],
-    params: &SurfaceParams,
-    smoothing: &TaubinParams,
-) -> PyResult<TriMesh> {
+pub fn mesh_of(py: Python<'_>, points: &[Vec3], params: &SurfaceParams, smoothing: &TaubinParams) -> PyResult<TriMesh> {
     py.detach(|| {
         let (mut mesh, _) = meniscus_surface::reconstruct_surface(points, params)?;
         if smoothing.iterations > 0 {

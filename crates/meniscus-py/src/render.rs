@@ -133,7 +133,8 @@ impl Renderer {
     #[new]
     #[pyo3(signature = (width = 1280, height = 720))]
     fn new(py: Python<'_>, width: u32, height: u32) -> PyResult<Self> {
-        let inner = py.detach(|| HeadlessRenderer::new(width, height)).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let inner =
+            py.detach(|| HeadlessRenderer::new(width, height)).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         Ok(Self { inner: Mutex::new(inner) })
     }
 

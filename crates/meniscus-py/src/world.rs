@@ -203,22 +203,25 @@ impl World {
             return Err(value_error(format!("every must be a positive time in s, got {e}")));
         }
         let time = |w: &Bound<'_, Self>| w.borrow_mut().inner().time_f64();
-        let mut next = every.map(|e| ((time(slf) / e + 1e-9).floor() + 1.0) * e);
+        // Callbacks are due after the first step at or past k · every (k = 1, 2, …), with the CLI's 1e-6 s
+        // tolerance for f32 step sums landing a hair below it.
+        let mut k = every.map_or(0.0, |e| (time(slf) / e + 1e-6).floor() + 1.0);
         let mut steps = 0;
-        // The same tolerance as the CLI's end-time test: f32 steps land a hair below k / fps.
         while time(slf) < until - 1e-6 {
             slf.borrow_mut().step_once(py)?;
             steps += 1;
             py.check_signals()?;
             let Some(callback) = &callback else { continue };
             let t = time(slf);
-            let due = match (next, every) {
-                (Some(n), Some(e)) if t >= n - 1e-9 => {
-                    next = Some(((t / e + 1e-9).floor() + 1.0) * e);
+            let due = match every {
+                None => true,
+                Some(e) if t >= k * e - 1e-6 => {
+                    while k * e <= t + 1e-6 {
+                        k += 1.0;
+                    }
                     true
                 }
-                (Some(_), _) => false,
-                (None, _) => true,
+                Some(_) => false,
             };
             if due {
                 callback.call1((slf,))?;

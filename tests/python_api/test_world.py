@@ -1,0 +1,223 @@
+"""Worlds: stepping, the numpy arrays (shapes, dtypes, read-only, updated in place), forcing, state and
+checkpoints reproducing bit for bit, KeyboardInterrupt and the GIL."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import meniscus
+from conftest import small_dam_break
+
+
+def test_step_returns_stats_and_advances_time(world):
+    assert world.time == 0.0 and world.steps == 0
+    stats = world.step()
+    assert stats.dt > 0 and stats.time == pytest.approx(world.time)
+    assert world.time == pytest.approx(stats.dt)
+    assert stats.pressure_iterations >= 1 and stats.iterations >= stats.pressure_iterations
+    assert 0 <= stats.avg_density_error <= stats.max_density_error
+    assert stats.particles_outside == 0
+    assert world.steps == 1
+    assert world.last_stats.dt == stats.dt
+
+
+def test_arrays_have_the_documented_shapes_and_dtypes(world):
+    n = world.particle_count
+    assert n > 100
+    for name in ("positions", "velocities"):
+        a = getattr(world, name)
+        assert a.shape == (n, 3) and a.dtype == np.float32 and a.flags.c_contiguous
+    for name in ("density", "pressure"):
+        a = getattr(world, name)
+        assert a.shape == (n,) and a.dtype == np.float32
+    # The lattice reads exactly the rest density (the mass is calibrated so).
+    world.step()
+    assert np.median(world.density) == pytest.approx(world.rest_density, rel=0.01)
+
+
+def test_arrays_are_read_only(world):
+    for name in ("positions", "velocities", "density", "pressure"):
+        a = getattr(world, name)
+        assert not a.flags.writeable
+        with pytest.raises(ValueError):
+            a[0] = 1.0
+        with pytest.raises(ValueError):
+            a.setflags(write=True)
+        with pytest.raises(ValueError):
+            a[1:].setflags(write=True)
+
+
+def test_reading_positions_copies_nothing_and_a_step_updates_them_in_place(world):
+    p = world.positions
+    assert world.positions is p  # the same array every time: no copy on access
+    before = p.copy()
+    world.step()
+    assert world.positions is p
+    assert not np.array_equal(before, p)  # the step moved the particles in the array we hold
+    assert np.array_equal(p, world.state().positions)  # and it holds exactly the world's positions
+    # The array is a read-only view of a buffer the world owns and writes after each step.
+    owner = p.base
+    assert owner is not None and not owner.flags.writeable and p[:10].base is owner
+
+
+def test_positions_stay_consistent_with_velocities(world):
+    for _ in range(5):
+        world.step()
+    x0 = world.positions.copy()
+    world.step()
+    dt = world.last_stats.dt
+    x1, v1 = world.positions, world.velocities
+    # Symplectic Euler: x1 = x0 + dt v1, up to the wall guard and the reordering by cell.
+    state0 = {tuple(np.round(x, 6)) for x in x0}
+    assert len(state0) == len(x0)
+    assert np.allclose(np.sort(x1 - dt * v1, axis=0), np.sort(x0, axis=0), atol=1e-5)
+
+
+def test_set_velocities_forces_the_fluid(world):
+    n = world.particle_count
+    v = np.zeros((n, 3))
+    v[:, 0] = 0.5  # float64 is converted
+    world.set_velocities(v)
+    assert np.array_equal(world.velocities, np.asarray(v, dtype=np.float32))
+    x0 = world.positions.copy().mean(axis=0)
+    world.step()
+    assert world.positions.mean(axis=0)[0] - x0[0] > 0.4 * world.last_stats.dt
+    with pytest.raises(ValueError, match="rows"):
+        world.set_velocities(np.zeros((n - 1, 3)))
+    with pytest.raises(ValueError, match="shape"):
+        world.set_velocities(np.zeros((n, 2)))
+    bad = np.zeros((n, 3))
+    bad[3, 1] = np.nan
+    with pytest.raises(ValueError, match=r"velocities\[3\]"):
+        world.set_velocities(bad)
+
+
+def test_run_until_with_a_callback_every_interval(world):
+    times = []
+    steps = world.run(until=0.1, every=0.02, callback=lambda w: times.append(w.time))
+    assert world.time >= 0.1 - 1e-6
+    assert steps == world.steps
+    assert len(times) == 5
+    for k, t in enumerate(times, start=1):
+        assert t >= 0.02 * k - 1e-6 and t < 0.02 * k + 0.006  # the first step at or past k · every
+
+
+def test_run_defaults_to_the_scene_end_time():
+    scene = small_dam_break(0.03)
+    scene.end_time = 0.05
+    world = meniscus.World(scene)
+    world.run()
+    assert world.time == pytest.approx(0.05, abs=1e-5) or world.time > 0.05
+
+
+def test_state_and_restore_reproduce_bit_for_bit(scene):
+    a = meniscus.World(scene, threads=2)
+    for _ in range(5):
+        a.step()
+    saved = a.state()
+    assert saved.steps == 5 and saved.particle_count == a.particle_count
+    for _ in range(5):
+        a.step()
+    b = meniscus.World.restore(scene, saved, threads=1)  # any thread count gives the same bits
+    assert b.time == saved.time
+    for _ in range(5):
+        b.step()
+    assert np.array_equal(a.positions, b.positions)
+    assert np.array_equal(a.velocities, b.velocities)
+    assert a.state() == b.state()
+    a.restore_state(saved)
+    assert a.steps == 5 and a.state() == saved
+
+
+def test_checkpoint_file_continues_bit_for_bit(scene, tmp_path):
+    a = meniscus.World(scene)
+    for _ in range(4):
+        a.step()
+    path = tmp_path / "run.ckpt"
+    a.save_checkpoint(path)
+    b = meniscus.World.load_checkpoint(path)
+    assert b.steps == 4 and b.scene.particle_radius == scene.particle_radius
+    for _ in range(4):
+        a.step()
+        b.step()
+    assert a.state() == b.state()
+    path.write_bytes(path.read_bytes()[:-10])
+    with pytest.raises(OSError):
+        meniscus.World.load_checkpoint(path)
+
+
+def test_a_callback_raising_keyboard_interrupt_stops_the_run_after_a_whole_step(world):
+    calls = []
+
+    def stop_at_three(w):
+        calls.append(w.steps)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        world.run(until=10.0, callback=stop_at_three)
+    assert calls == [1, 2, 3] and world.steps == 3
+    world.step()  # the world is usable afterwards
+    assert world.steps == 4
+
+
+def test_ctrl_c_stops_a_long_run():
+    world = meniscus.World(small_dam_break(0.01), threads=2)
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    started = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            world.run(until=1000.0)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - started < 30
+    assert 0 < world.steps and world.time < 1000.0
+    steps = world.steps
+    world.step()
+    assert world.steps == steps + 1
+
+
+def test_the_gil_is_released_while_stepping():
+    """A pure-Python thread keeps counting while the main thread steps (it could not with the GIL held)."""
+    world = meniscus.World(small_dam_break(0.01), threads=1)
+    world.step()
+
+    def count_for(seconds, during=None):
+        count, stop = [0], threading.Event()
+
+        def counter():
+            while not stop.is_set():
+                count[0] += 1
+
+        t = threading.Thread(target=counter)
+        t.start()
+        started = time.perf_counter()
+        if during is None:
+            time.sleep(seconds)
+        else:
+            while time.perf_counter() - started < seconds:
+                during()
+        elapsed = time.perf_counter() - started
+        stop.set()
+        t.join()
+        return count[0] / elapsed
+
+    idle = count_for(0.5)
+    stepping = count_for(1.0, during=world.step)
+    # With the GIL held through each step the counter would only run between steps (a few % of the time).
+    assert stepping > 0.3 * idle, (stepping, idle)
+
+
+def test_an_unstable_simulation_raises_simulation_error():
+    scene = small_dam_break()
+    world = meniscus.World(scene)
+    v = np.zeros((world.particle_count, 3))
+    v[0] = (1e30, 0.0, 0.0)
+    world.set_velocities(v)
+    with pytest.raises(meniscus.SimulationError, match="unstable"):
+        for _ in range(5):
+            world.step()
