@@ -146,6 +146,7 @@ impl Renderer {
 
     /// Renders `source` (a `World`, or points N × 3 with `radius`); see `meniscus.render`.
     #[pyo3(signature = (source, *, mode = "surface", camera = None, color_by = "speed", colormap = "viridis", radius = None))]
+    #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &mut self,
         py: Python<'py>,
