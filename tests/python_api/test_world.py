@@ -221,3 +221,20 @@ def test_an_unstable_simulation_raises_simulation_error():
     with pytest.raises(meniscus.SimulationError, match="unstable"):
         for _ in range(5):
             world.step()
+
+
+def test_arrays_follow_a_changing_particle_count():
+    scene = meniscus.Scene.builtin("emitter")
+    scene.particle_radius *= 2
+    world = meniscus.World(scene)
+    old = world.positions
+    n0 = world.particle_count
+    while world.particle_count == n0 and world.time < 1.0:
+        world.step()
+    assert world.particle_count != n0, "the emitter added no particle in 1 s"
+    new = world.positions
+    assert new is not old and new.shape == (world.particle_count, 3)
+    assert old.shape == (n0, 3)  # the array held from before keeps its size (and its last values)
+    assert np.array_equal(new, world.state().positions)
+    world.step()
+    assert np.array_equal(new, world.state().positions) or new.shape[0] != world.particle_count

@@ -57,9 +57,13 @@ impl Scene {
 impl Scene {
     /// Loads a scene file (`.toml`, or a SPlisHSPlasH `.json`) or a built-in scene by name.
     #[staticmethod]
-    fn load(path: PathBuf) -> PyResult<Self> {
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let origin = path.to_string_lossy().into_owned();
         let inner = meniscus_io::load_scene(&origin).map_err(scene_error)?;
+        // The import notes the CLI prints as `warning: <scene>: …`.
+        for w in &inner.warnings {
+            crate::world::warn(py, &format!("{origin}: {w}"))?;
+        }
         Ok(Self { inner, origin })
     }
 

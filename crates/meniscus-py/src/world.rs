@@ -114,7 +114,7 @@ fn make_pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
 }
 
 /// Issues a Python `RuntimeWarning`.
-fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
+pub fn warn(py: Python<'_>, message: &str) -> PyResult<()> {
     let category = py.get_type::<PyRuntimeWarning>();
     let message = std::ffi::CString::new(message.replace('\0', " ")).unwrap_or_default();
     PyErr::warn(py, &category, &message, 1)
