@@ -1,7 +1,8 @@
 """Worlds: stepping, the numpy arrays (shapes, dtypes, read-only, updated in place), forcing, state and
 checkpoints reproducing bit for bit, KeyboardInterrupt and the GIL."""
 
-import _thread
+import os
+import subprocess
 import threading
 import time
 
@@ -165,51 +166,50 @@ def test_a_callback_raising_keyboard_interrupt_stops_the_run_after_a_whole_step(
 
 
 def test_ctrl_c_stops_a_long_run():
+    """A real SIGINT (what Ctrl-C sends), from another process so that it does not need the GIL to arrive."""
     world = meniscus.World(small_dam_break(0.01), threads=2)
-    timer = threading.Timer(0.5, _thread.interrupt_main)
+    killer = subprocess.Popen(["sh", "-c", f"sleep 0.5; kill -INT {os.getpid()}"])
     started = time.perf_counter()
-    timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             world.run(until=1000.0)
     finally:
-        timer.cancel()
+        killer.wait()
     assert time.perf_counter() - started < 30
     assert 0 < world.steps and world.time < 1000.0
     steps = world.steps
-    world.step()
+    world.step()  # the world is usable afterwards
     assert world.steps == steps + 1
 
 
 def test_the_gil_is_released_while_stepping():
-    """A pure-Python thread keeps counting while the main thread steps (it could not with the GIL held)."""
-    world = meniscus.World(small_dam_break(0.01), threads=1)
+    """A pure-Python thread keeps counting during one long step. With the GIL held, it could not run at all
+    until the step returned: native code never hands the GIL over on its own."""
+    world = meniscus.World(small_dam_break(0.005), threads=1)  # ~28 k particles: tens of ms per step
     world.step()
+    count, stop = [0], threading.Event()
 
-    def count_for(seconds, during=None):
-        count, stop = [0], threading.Event()
+    def counter():
+        while not stop.is_set():
+            count[0] += 1
 
-        def counter():
-            while not stop.is_set():
-                count[0] += 1
-
-        t = threading.Thread(target=counter)
-        t.start()
-        started = time.perf_counter()
-        if during is None:
-            time.sleep(seconds)
-        else:
-            while time.perf_counter() - started < seconds:
-                during()
-        elapsed = time.perf_counter() - started
+    t = threading.Thread(target=counter)
+    t.start()
+    try:
+        while count[0] == 0:
+            time.sleep(0.001)
+        c0, t0 = count[0], time.perf_counter()
+        time.sleep(0.1)
+        idle = (count[0] - c0) / (time.perf_counter() - t0)
+        c0, t0 = count[0], time.perf_counter()
+        world.step()
+        elapsed = time.perf_counter() - t0
+        during = (count[0] - c0) / elapsed
+    finally:
         stop.set()
         t.join()
-        return count[0] / elapsed
-
-    idle = count_for(0.5)
-    stepping = count_for(1.0, during=world.step)
-    # With the GIL held through each step the counter would only run between steps (a few % of the time).
-    assert stepping > 0.3 * idle, (stepping, idle)
+    assert elapsed > 0.01, "the step is too short to tell"
+    assert during > 0.3 * idle, (during, idle, elapsed)
 
 
 def test_an_unstable_simulation_raises_simulation_error():
