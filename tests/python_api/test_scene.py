@@ -112,3 +112,21 @@ def test_a_refused_configuration_raises_scene_error():
     scene.add_fluid_block((2.0, 0.0, 0.0), (2.5, 0.2, 0.2))  # outside the container
     with pytest.raises(meniscus.SceneError, match="builtin:dam_break"):
         meniscus.World(scene)
+
+
+def test_mesh_solids_are_saved_beside_the_scene_and_found_again(tmp_path):
+    cube = tmp_path / "cube.obj"
+    v = [(x, y, z) for x in (-0.05, 0.05) for y in (-0.05, 0.05) for z in (-0.05, 0.05)]
+    faces = [f[::-1] for f in [(1, 3, 4, 2), (5, 6, 8, 7), (1, 2, 6, 5), (3, 7, 8, 4), (1, 5, 7, 3), (2, 4, 8, 6)]]  # outward
+    cube.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a} {b} {c} {d}\n" for a, b, c, d in faces))
+    scene = small_dam_break()
+    scene.add_mesh_solid(cube, translation=(0.6, 0.05, 0.12))
+    assert scene.solids[-1]["shape"] == "mesh"
+    scene.save(tmp_path / "withmesh.toml")
+    assert (tmp_path / "withmesh_solid0.obj").is_file()
+    loaded = meniscus.Scene.load(tmp_path / "withmesh.toml")
+    again = meniscus.Scene.from_toml((tmp_path / "withmesh.toml").read_text(), name="x", base_dir=tmp_path)
+    assert loaded.solids[-1]["shape"] == again.solids[-1]["shape"] == "mesh"
+    with pytest.raises(meniscus.SceneError, match="withmesh_solid0.obj"):
+        meniscus.Scene.from_toml((tmp_path / "withmesh.toml").read_text())
+    meniscus.World(loaded).step()

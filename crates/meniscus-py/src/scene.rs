@@ -81,13 +81,14 @@ impl Scene {
         Ok(Self { inner, origin })
     }
 
-    /// A scene from TOML text (format 1); `name` names it in messages and outputs. Mesh paths in the text are
-    /// relative to the current directory.
+    /// A scene from TOML text (format 1); `name` names it in messages and outputs. Mesh files the text names
+    /// are read from `base_dir`; without it only the built-in meshes (`scenes/*.obj`) are found.
     #[staticmethod]
-    #[pyo3(signature = (text, name = "scene"))]
-    fn from_toml(text: &str, name: &str) -> PyResult<Self> {
+    #[pyo3(signature = (text, name = "scene", base_dir = None))]
+    fn from_toml(text: &str, name: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let origin = "<string>".to_string();
-        let inner = parse_scene(text, &origin, name, None).map_err(scene_error)?;
+        let path = base_dir.map(|d| d.join(format!("{name}.toml")));
+        let inner = parse_scene(text, &origin, name, path).map_err(scene_error)?;
         Ok(Self { inner, origin })
     }
 

@@ -32,8 +32,8 @@ class Scene:
     def builtin(name: str) -> "Scene":
         """A built-in scene (see builtin_scenes())."""
     @staticmethod
-    def from_toml(text: str, name: str = "scene") -> "Scene":
-        """A scene from TOML text (format 1)."""
+    def from_toml(text: str, name: str = "scene", base_dir: Optional[Path] = None) -> "Scene":
+        """A scene from TOML text (format 1); mesh files are read from base_dir (default: built-in meshes only)."""
     def to_toml(self) -> str:
         """The scene as native TOML text, defaults included."""
     def save(self, path: Path) -> None:
