@@ -446,15 +446,12 @@ pub use probes::SceneProbes;
 #[cfg(test)]
 mod tests;
 
-/// The solver methods a scene may name (`solver.method`).
-pub const SOLVER_METHODS: [&str; 4] = ["dfsph", "muller2003", "flip", "apic"];
-
-/// `text` (a TOML scene) with `solver.method` set to `method` (one of [`SOLVER_METHODS`]), for a command-line
+/// `text` (a TOML scene) with `solver.method` set to `method` (one of `SolverConfig::METHODS`), for a command-line
 /// override that checkpoints keep. The grid solver's `[solver.flip]` table is dropped when `method` is an SPH
 /// one; the SPH tables stay (a method ignores the others'). Fails on text that is not TOML.
 pub fn with_solver_method(text: &str, method: &str) -> Result<String, String> {
-    if !SOLVER_METHODS.contains(&method) {
-        return Err(format!("unknown solver '{method}': expected one of {}", SOLVER_METHODS.join(", ")));
+    if !SolverConfig::METHODS.contains(&method) {
+        return Err(format!("unknown solver '{method}': expected one of {}", SolverConfig::METHODS.join(", ")));
     }
     let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
     let solver = table.entry("solver").or_insert_with(|| toml::Value::Table(toml::Table::new()));

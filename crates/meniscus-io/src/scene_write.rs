@@ -300,10 +300,7 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
             write_walls(t, p.boundary_viscosity, nu);
         }
         SolverConfig::Flip(p) => {
-            let method = match p.transfer {
-                meniscus_sph::FlipTransfer::Flip => "flip",
-                meniscus_sph::FlipTransfer::Apic => "apic",
-            };
+            let method = solver.method();
             let _ = writeln!(t, "\n[solver]\nmethod = \"{method}\"\n\n[solver.flip]");
             if let Some(dx) = p.cell_size {
                 let _ = writeln!(t, "cell_size = {}", num(dx));

@@ -2,7 +2,7 @@
 
 use crate::errors::{config_error, os_error, scene_error, value_error};
 use meniscus_io::{BUILTIN_SCENES, parse_scene, scene_to_native};
-use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3};
+use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, Transform, Vec3};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
@@ -238,13 +238,10 @@ impl Scene {
         self.inner.world.max_particles = n;
     }
 
-    /// The solver: `"dfsph"` or `"muller2003"`.
+    /// The solver: `"dfsph"`, `"muller2003"`, `"flip"` or `"apic"`.
     #[getter]
     fn solver(&self) -> &'static str {
-        match self.inner.world.solver {
-            SolverConfig::Dfsph(_) => "dfsph",
-            SolverConfig::Muller2003(_) => "muller2003",
-        }
+        self.inner.world.solver.method()
     }
 
     /// The boxes initially filled with fluid at rest, `[(min, max), …]` (m).

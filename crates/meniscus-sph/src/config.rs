@@ -87,6 +87,34 @@ impl Default for SolverConfig {
     }
 }
 
+impl SolverConfig {
+    /// The methods by their scene-file names (`solver.method`).
+    pub const METHODS: [&'static str; 4] = ["dfsph", "muller2003", "flip", "apic"];
+
+    /// The scene-file name of the method.
+    pub fn method(&self) -> &'static str {
+        match self {
+            Self::Muller2003(_) => "muller2003",
+            Self::Dfsph(_) => "dfsph",
+            Self::Flip(p) => match p.transfer {
+                FlipTransfer::Flip => "flip",
+                FlipTransfer::Apic => "apic",
+            },
+        }
+    }
+
+    /// The method `name` (one of [`Self::METHODS`]) with its default parameters, or `None`.
+    pub fn with_defaults(name: &str) -> Option<Self> {
+        Some(match name {
+            "dfsph" => Self::Dfsph(DfsphParams::default()),
+            "muller2003" => Self::Muller2003(Muller2003Params::default()),
+            "flip" => Self::Flip(FlipParams::default()),
+            "apic" => Self::Flip(FlipParams { transfer: FlipTransfer::Apic, ..FlipParams::default() }),
+            _ => return None,
+        })
+    }
+}
+
 /// Parameters of DFSPH (Bender & Koschier 2017, "Divergence-Free SPH for Incompressible and Highly Viscous
 /// Fluids", TVCG). The kernel is the cubic spline with support h = 4 · particle radius. The time step is
 /// `dt = cfl_factor · 2r / v_max` (the particle diameter over the fastest speed, as SPlisHSPlasH does;

@@ -153,6 +153,7 @@ impl App {
             playing: !options.start_paused,
             speed: 1.0,
             viscosity: config.fluid.viscosity,
+            solver: None,
             settings,
             fixed_range: (0.0, 2.0),
             auto_range: true,
@@ -193,6 +194,16 @@ impl App {
         event_loop.exit();
     }
 
+    /// The scene's configuration with the panel's viscosity and solver choice.
+    fn panel_config(&self) -> WorldConfig {
+        let mut config = self.base_config.clone();
+        config.fluid.viscosity = self.panel.viscosity;
+        if let Some(solver) = self.panel.solver.and_then(meniscus_sph::SolverConfig::with_defaults) {
+            config.solver = solver;
+        }
+        config
+    }
+
     fn apply(&mut self, action: UiAction) {
         match action {
             UiAction::Load(name) => match self.scenes.load(&name) {
@@ -200,6 +211,7 @@ impl App {
                     self.camera = initial_camera(&config);
                     self.markers = meniscus_render::probe_markers(&self.scenes.load_probes(&name), &config.container);
                     self.panel.viscosity = config.fluid.viscosity;
+                    self.panel.solver = None;
                     self.sim.send(SimCommand::Reset(Box::new(config.clone())));
                     self.base_config = config;
                     self.panel.scene = name;
@@ -207,9 +219,21 @@ impl App {
                 Err(e) => self.panel.messages.push(format!("cannot open '{name}': {e}")),
             },
             UiAction::ResetScene => {
-                let mut config = self.base_config.clone();
-                config.fluid.viscosity = self.panel.viscosity;
+                let config = self.panel_config();
                 self.sim.send(SimCommand::Reset(Box::new(config)));
+            }
+            UiAction::Solver(method) => {
+                self.panel.solver = method;
+                let config = self.panel_config();
+                match config.validate() {
+                    Ok(()) => self.sim.send(SimCommand::Reset(Box::new(config))),
+                    Err(e) => {
+                        self.panel
+                            .messages
+                            .push(format!("cannot switch to {}: {e}", method.unwrap_or("the scene's solver")));
+                        self.panel.solver = None;
+                    }
+                }
             }
             UiAction::PlayPause => {
                 self.panel.playing = !self.panel.playing;

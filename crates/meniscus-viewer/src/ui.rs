@@ -16,6 +16,8 @@ pub(crate) enum UiAction {
     Step,
     /// New kinematic viscosity (m²/s), applied live.
     Viscosity(f32),
+    /// Restart the scene with this solver method (`None`: the scene's own).
+    Solver(Option<&'static str>),
     /// New simulation speed (× real time).
     Speed(f32),
     /// Save a screenshot.
@@ -35,6 +37,8 @@ pub(crate) struct PanelState {
     pub(crate) playing: bool,
     pub(crate) speed: f32,
     pub(crate) viscosity: f32,
+    /// The solver method chosen in the panel (`None`: the scene's own).
+    pub(crate) solver: Option<&'static str>,
     pub(crate) settings: RenderSettings,
     pub(crate) fixed_range: (f32, f32),
     pub(crate) auto_range: bool,
@@ -104,6 +108,17 @@ fn simulation_section(ui: &mut egui::Ui, s: &mut PanelState, actions: &mut Vec<U
     if ui.add(egui::Slider::new(&mut s.speed, 0.05..=4.0).logarithmic(true).text("speed (× real time)")).changed() {
         actions.push(UiAction::Speed(s.speed));
     }
+    let shown = s.solver.unwrap_or("as in the scene");
+    egui::ComboBox::from_label("solver").selected_text(shown).show_ui(ui, |ui| {
+        if ui.selectable_label(s.solver.is_none(), "as in the scene").clicked() {
+            actions.push(UiAction::Solver(None));
+        }
+        for method in meniscus_sph::SolverConfig::METHODS {
+            if ui.selectable_label(s.solver == Some(method), method).clicked() {
+                actions.push(UiAction::Solver(Some(method)));
+            }
+        }
+    });
     let visc = ui.add(egui::Slider::new(&mut s.viscosity, 1e-6..=1e-2).logarithmic(true).text("viscosity ν (m²/s)"));
     if visc.changed() {
         actions.push(UiAction::Viscosity(s.viscosity));

@@ -141,7 +141,7 @@ impl Flip {
     }
 
     /// Puts markers (and APIC rows) into cell order and splats them on the faces.
-    fn to_grid(&mut self, particles: &mut FluidParticles) {
+    fn splat_markers(&mut self, particles: &mut FluidParticles) {
         let b = &mut self.buffers;
         b.buckets.sort(&self.grid, &particles.positions, &mut b.perm);
         particles.permute_with(&b.perm, &mut b.scratch);
@@ -219,7 +219,7 @@ impl Flip {
     }
 
     /// Grid → markers, advection, solids, and the markers' pressures.
-    fn to_particles(&mut self, particles: &mut FluidParticles, dt: Real) -> usize {
+    fn update_markers(&mut self, particles: &mut FluidParticles, dt: Real) -> usize {
         let b = &mut self.buffers;
         let gather = match self.params.transfer {
             FlipTransfer::Flip => Gather::Flip { before: &b.before, ratio: self.params.flip_ratio },
@@ -292,9 +292,9 @@ impl Solver for Flip {
         if !self.moving.is_empty() {
             self.moving.place(t_end);
         }
-        self.to_grid(particles);
+        self.splat_markers(particles);
         self.project(env.gravity, dt, env.fluid.rest_density);
-        let pushed = self.to_particles(particles, dt);
+        let pushed = self.update_markers(particles, dt);
         let (pushed_again, correction_iterations) = self.correct_density(particles);
         particles.densities.par_iter_mut().for_each(|d| *d = env.fluid.rest_density);
         self.time += dt as f64;

@@ -14,7 +14,7 @@ pub(crate) fn extrapolate(
     layers: usize,
     solids: &GridSolids,
 ) {
-    for a in 0..3 {
+    for (a, valid) in valid.iter_mut().enumerate() {
         let dims = grid.face_dims(a);
         let steps = [
             1isize,
@@ -25,7 +25,7 @@ pub(crate) fn extrapolate(
             -((dims[0] * dims[1]) as isize),
         ];
         for _ in 0..layers {
-            let (values, ok) = (&u.comp[a], &valid[a]);
+            let (values, ok) = (&u.comp[a], &*valid);
             let updates: Vec<(usize, f32)> = (0..values.len())
                 .into_par_iter()
                 .filter(|&f| !ok[f])
@@ -51,7 +51,7 @@ pub(crate) fn extrapolate(
             }
             for (f, v) in updates {
                 u.comp[a][f] = v;
-                valid[a][f] = true;
+                valid[f] = true;
             }
         }
         let open = &solids.open.comp[a];

@@ -33,6 +33,9 @@ pub(crate) struct Poisson {
     precon: Vec<f64>,
 }
 
+/// One liquid cell's row: diagonal, + neighbour coefficients, + and − neighbours, right-hand side.
+type Row = (f64, [f64; 3], [u32; 3], [u32; 3], f64);
+
 /// The ghost-fluid fraction θ from a liquid cell of fraction `inside` towards an air cell of fraction `outside`.
 #[inline]
 fn theta(inside: Real, outside: Real) -> Real {
@@ -79,7 +82,7 @@ impl Poisson {
             m[a] = x as usize;
             Some(grid.cell_index(m))
         };
-        let rows: Vec<(f64, [f64; 3], [u32; 3], [u32; 3], f64)> = self
+        let rows: Vec<Row> = self
             .cells
             .par_iter()
             .map(|&ci| {
