@@ -77,6 +77,6 @@ fn full_tank_without_air_stays_near_rest() {
     }
     let vmax = world.particles().velocities.iter().map(|v| v.length()).fold(0.0, Real::max);
     println!("full tank: max speed {vmax:.2e} m/s after 20 steps");
-    assert!(vmax < 0.05, "a full tank moves at {vmax} m/s");
+    assert!(vmax < 1.0e-4, "a full tank moves at {vmax} m/s");
     assert_eq!(world.particle_count(), 8000);
 }

@@ -1,6 +1,8 @@
-//! Velocity extrapolation: faces without a velocity (in the air, away from every particle) take the mean of
+//! Velocity extrapolation: faces without a velocity (in the air, away from every liquid cell) take the mean of
 //! their valid face neighbours, one layer per sweep, so particles advected near the surface and the RK2
-//! midpoints beyond it read a continuous field. Each sweep reads the previous one only (deterministic).
+//! midpoints beyond it read a continuous field. Each sweep visits only the front of faces next to the last
+//! layer and reads the previous layer's values only, so the result does not depend on the order or the thread
+//! count.
 
 use super::mac::{FaceField, MacGrid};
 use super::solids::GridSolids;
@@ -16,47 +18,63 @@ pub(crate) fn extrapolate(
 ) {
     for (a, valid) in valid.iter_mut().enumerate() {
         let dims = grid.face_dims(a);
-        let steps = [
-            1isize,
-            -1,
-            dims[0] as isize,
-            -(dims[0] as isize),
-            (dims[0] * dims[1]) as isize,
-            -((dims[0] * dims[1]) as isize),
-        ];
+        let neighbours = |f: usize| {
+            let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+            let strides = [1, dims[0], dims[0] * dims[1]];
+            let mut out = [usize::MAX; 6];
+            for axis in 0..3 {
+                if i[axis] + 1 < dims[axis] {
+                    out[2 * axis] = f + strides[axis];
+                }
+                if i[axis] > 0 {
+                    out[2 * axis + 1] = f - strides[axis];
+                }
+            }
+            out
+        };
+        let values = &mut u.comp[a];
+        let ok = &*valid;
+        let mut front: Vec<usize> = (0..values.len())
+            .into_par_iter()
+            .filter(|&f| !ok[f] && neighbours(f).iter().any(|&g| g != usize::MAX && ok[g]))
+            .collect();
+        let mut seen = vec![false; values.len()];
         for _ in 0..layers {
-            let (values, ok) = (&u.comp[a], &*valid);
-            let updates: Vec<(usize, f32)> = (0..values.len())
-                .into_par_iter()
-                .filter(|&f| !ok[f])
-                .filter_map(|f| {
-                    let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+            if front.is_empty() {
+                break;
+            }
+            let (v, ok) = (&*values, &*valid);
+            let means: Vec<f32> = front
+                .par_iter()
+                .map(|&f| {
                     let (mut sum, mut count) = (0.0, 0);
-                    for (k, &s) in steps.iter().enumerate() {
-                        let (axis, up) = (k / 2, k % 2 == 0);
-                        if (up && i[axis] + 1 >= dims[axis]) || (!up && i[axis] == 0) {
-                            continue;
-                        }
-                        let g = (f as isize + s) as usize;
-                        if ok[g] {
-                            sum += values[g];
+                    for g in neighbours(f) {
+                        if g != usize::MAX && ok[g] {
+                            sum += v[g];
                             count += 1;
                         }
                     }
-                    (count > 0).then(|| (f, sum / count as f32))
+                    sum / count.max(1) as f32
                 })
                 .collect();
-            if updates.is_empty() {
-                break;
-            }
-            for (f, v) in updates {
-                u.comp[a][f] = v;
+            for (&f, m) in front.iter().zip(means) {
+                values[f] = m;
                 valid[f] = true;
             }
+            let mut next = Vec::new();
+            for &f in &front {
+                for g in neighbours(f) {
+                    if g != usize::MAX && !valid[g] && !seen[g] {
+                        seen[g] = true;
+                        next.push(g);
+                    }
+                }
+            }
+            front = next;
         }
         let open = &solids.open.comp[a];
         let solid = &solids.velocity.comp[a];
-        u.comp[a].par_iter_mut().enumerate().for_each(|(f, v)| {
+        values.par_iter_mut().enumerate().for_each(|(f, v)| {
             if open[f] == 0.0 {
                 *v = solid[f];
             }

@@ -44,10 +44,6 @@ impl MacGrid {
         [0, 1, 2].map(|a| (u[a].max(0.0) as usize).min(self.n[a] - 1))
     }
 
-    pub(crate) fn cell_centre(&self, c: [usize; 3]) -> Vec3 {
-        self.origin + (Vec3::new(c[0] as Real, c[1] as Real, c[2] as Real) + 0.5) * self.dx
-    }
-
     /// Face counts of component `a` (one more than the cells along `a`).
     pub(crate) fn face_dims(&self, a: usize) -> [usize; 3] {
         let mut d = self.n;
@@ -124,6 +120,18 @@ impl FaceField {
             self.sample_component(grid, 1, p),
             self.sample_component(grid, 2, p),
         )
+    }
+
+    /// This field and `other` at `p`, from one stencil per component.
+    pub(crate) fn sample_with(&self, other: &FaceField, grid: &MacGrid, p: Vec3) -> (Vec3, Vec3) {
+        let (mut a_out, mut b_out) = (Vec3::ZERO, Vec3::ZERO);
+        for a in 0..3 {
+            let dims = grid.face_dims(a);
+            let (b, t) = grid.stencil(p, face_offset(a), dims);
+            a_out[a] = trilinear(&self.comp[a], dims, b, t);
+            b_out[a] = trilinear(&other.comp[a], dims, b, t);
+        }
+        (a_out, b_out)
     }
 
     #[inline]
@@ -203,17 +211,6 @@ impl CellBuckets {
     pub(crate) fn range(&self, c: usize) -> std::ops::Range<usize> {
         self.start[c] as usize..self.start[c + 1] as usize
     }
-}
-
-/// The index ranges `[lo, hi]` (inclusive), per axis, of the cells within one cell of the index `f` of a
-/// sample at offset `offset` (0 or ½ per axis): the cells whose particles carry trilinear weight there.
-#[inline]
-pub(crate) fn cells_around(grid: &MacGrid, f: [usize; 3], offset: Vec3) -> [(usize, usize); 3] {
-    [0, 1, 2].map(|a| {
-        let (lo, hi) =
-            if offset[a] == 0.0 { (f[a] as isize - 1, f[a] as isize) } else { (f[a] as isize - 1, f[a] as isize + 1) };
-        (lo.max(0) as usize, (hi.min(grid.n[a] as isize - 1)).max(0) as usize)
-    })
 }
 
 #[cfg(test)]

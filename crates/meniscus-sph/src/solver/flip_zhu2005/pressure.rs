@@ -31,6 +31,9 @@ pub(crate) struct Poisson {
     plus_of: Vec<[u32; 3]>,
     minus_of: Vec<[u32; 3]>,
     precon: Vec<f64>,
+    /// No liquid cell borders the air: the system is singular (pressure up to a constant), solved in the
+    /// subspace of zero-mean right-hand sides.
+    closed: bool,
 }
 
 /// One liquid cell's row: diagonal, + neighbour coefficients, + and − neighbours, right-hand side.
@@ -130,6 +133,15 @@ impl Poisson {
             self.minus_of.push(mo);
             rhs.push(r);
         }
+        self.closed = (0..n).all(|k| {
+            let off: f64 = (0..3)
+                .map(|a| {
+                    let m = self.minus_of[k][a];
+                    -self.plus[k][a] - if m == NONE { 0.0 } else { self.plus[m as usize][a] }
+                })
+                .sum();
+            self.diag[k] - off < 1.0e-9
+        });
         self.build_precon();
         rhs
     }
@@ -211,6 +223,11 @@ impl Poisson {
         x.clear();
         x.resize(n, 0.0);
         let mut r = rhs.to_vec();
+        if self.closed && n > 0 {
+            // Without a free surface only a zero net source has a solution.
+            let mean = r.iter().sum::<f64>() / n as f64;
+            r.iter_mut().for_each(|v| *v -= mean);
+        }
         let mut residual = max_abs(&r);
         if residual <= tolerance || n == 0 {
             return (0, residual);

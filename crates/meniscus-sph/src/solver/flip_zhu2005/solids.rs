@@ -302,7 +302,8 @@ mod tests {
         // The x faces at the walls (i = 1 and i = 5) are closed, the ones between open.
         assert_eq!(at(1, 2, 1), 0.0);
         assert_eq!(at(5, 2, 1), 0.0);
-        assert_eq!(at(3, 2, 1), 1.0);
+        // A face touching a wall only at its edge is open (all but the walls' rounding margin).
+        assert!(at(3, 2, 1) > 0.99, "{}", at(3, 2, 1));
         // Faces in the padding cells' rows are closed.
         assert_eq!(at(3, 0, 1), 0.0);
     }
