@@ -31,9 +31,10 @@ pub(crate) struct Poisson {
     plus_of: Vec<[u32; 3]>,
     minus_of: Vec<[u32; 3]>,
     precon: Vec<f64>,
-    /// No liquid cell borders the air: the system is singular (pressure up to a constant), solved in the
-    /// subspace of zero-mean right-hand sides.
-    closed: bool,
+    /// Connected groups of liquid cells that border no air (a tank filled to the lid, water trapped in a
+    /// solid): each makes the system singular (its pressure is known up to a constant), so its right-hand side is
+    /// made zero-mean before a solve. Each entry lists the group's unknowns.
+    closed: Vec<Vec<u32>>,
 }
 
 /// One liquid cell's row: diagonal, + neighbour coefficients, + and − neighbours, right-hand side.
@@ -133,17 +134,47 @@ impl Poisson {
             self.minus_of.push(mo);
             rhs.push(r);
         }
-        self.closed = (0..n).all(|k| {
+        self.find_closed_pockets();
+        self.build_precon();
+        rhs
+    }
+
+    /// Groups the unknowns into connected components (face neighbours) and keeps those without an air face.
+    fn find_closed_pockets(&mut self) {
+        let n = self.cells.len();
+        let borders_air = |k: usize| {
             let off: f64 = (0..3)
                 .map(|a| {
                     let m = self.minus_of[k][a];
                     -self.plus[k][a] - if m == NONE { 0.0 } else { self.plus[m as usize][a] }
                 })
                 .sum();
-            self.diag[k] - off < 1.0e-9
-        });
-        self.build_precon();
-        rhs
+            self.diag[k] - off > 1.0e-9
+        };
+        let mut seen = vec![false; n];
+        self.closed.clear();
+        for start in 0..n {
+            if seen[start] {
+                continue;
+            }
+            seen[start] = true;
+            let (mut group, mut stack, mut air) = (Vec::new(), vec![start], false);
+            while let Some(k) = stack.pop() {
+                group.push(k as u32);
+                air |= borders_air(k);
+                for a in 0..3 {
+                    for m in [self.plus_of[k][a], self.minus_of[k][a]] {
+                        if m != NONE && !seen[m as usize] {
+                            seen[m as usize] = true;
+                            stack.push(m as usize);
+                        }
+                    }
+                }
+            }
+            if !air {
+                self.closed.push(group);
+            }
+        }
     }
 
     /// MIC(0) with τ = 0.97 and the safety fallback σ = 0.25 (Bridson, Figure 5.7).
@@ -223,10 +254,10 @@ impl Poisson {
         x.clear();
         x.resize(n, 0.0);
         let mut r = rhs.to_vec();
-        if self.closed && n > 0 {
+        for group in &self.closed {
             // Without a free surface only a zero net source has a solution.
-            let mean = r.iter().sum::<f64>() / n as f64;
-            r.iter_mut().for_each(|v| *v -= mean);
+            let mean = group.iter().map(|&k| r[k as usize]).sum::<f64>() / group.len() as f64;
+            group.iter().for_each(|&k| r[k as usize] -= mean);
         }
         let mut residual = max_abs(&r);
         if residual <= tolerance || n == 0 {
