@@ -128,11 +128,6 @@ impl Flip {
         0.5 * self.marker_spacing
     }
 
-    /// What the last step measured on the grid.
-    pub fn grid_report(&self) -> GridReport {
-        self.last
-    }
-
     /// The step size for markers whose fastest moves at `v_max` (m/s) under `gravity` (m/s²).
     fn time_step(&self, v_max: Real, gravity: Vec3, min_dt: Real) -> Real {
         let dx = self.grid.dx;

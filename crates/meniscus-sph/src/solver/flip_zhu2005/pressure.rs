@@ -64,14 +64,11 @@ impl Poisson {
             }
             f[0] + d[0] * (f[1] + d[1] * f[2])
         };
-        let is_open_cell = |c: [usize; 3]| {
-            (0..3).any(|a| open.comp[a][face(a, c, false)] > 0.0 || open.comp[a][face(a, c, true)] > 0.0)
-        };
         self.unknown.clear();
         self.unknown.resize(grid.cells(), NONE);
         self.cells.clear();
         for (i, &f) in fraction.iter().enumerate() {
-            if f >= 0.5 && is_open_cell(grid.cell_at(i)) {
+            if f >= 0.5 && solids.cell_is_open(grid, grid.cell_at(i)) {
                 self.unknown[i] = self.cells.len() as u32;
                 self.cells.push(i as u32);
             }
@@ -360,18 +357,8 @@ impl Poisson {
     ) {
         out.clear();
         out.resize(grid.cells(), 0.0);
-        let open = &solids.open;
         out.par_iter_mut().enumerate().for_each(|(i, p)| {
-            let c = grid.cell_at(i);
-            let closed = (0..3).all(|a| {
-                let d = grid.face_dims(a);
-                let mut f = c;
-                let lo = f[0] + d[0] * (f[1] + d[1] * f[2]);
-                f[a] += 1;
-                let hi = f[0] + d[0] * (f[1] + d[1] * f[2]);
-                open.comp[a][lo] == 0.0 && open.comp[a][hi] == 0.0
-            });
-            if closed {
+            if !solids.cell_is_open(grid, grid.cell_at(i)) {
                 *p = Real::NAN;
             }
         });

@@ -184,6 +184,16 @@ impl GridSolids {
         }
     }
 
+    /// True when some face of cell `c` is at least partly open to the fluid (false inside a solid).
+    pub(crate) fn cell_is_open(&self, grid: &MacGrid, c: [usize; 3]) -> bool {
+        (0..3).any(|a| {
+            let d = grid.face_dims(a);
+            let lo = c[0] + d[0] * (c[1] + d[1] * c[2]);
+            let hi = lo + [1, d[0], d[0] * d[1]][a];
+            self.open.comp[a][lo] > 0.0 || self.open.comp[a][hi] > 0.0
+        })
+    }
+
     /// s at `x` (m) at the current time: the container exactly, the mesh solids from the nodes (trilinear).
     pub(crate) fn distance(&self, grid: &MacGrid, x: Vec3) -> Real {
         let walls = container_distance(&self.container, x);
