@@ -5,8 +5,8 @@ use crate::builtin::{BUILTIN_SCENES, builtin_scene};
 use crate::scene_error::{SceneError, at_key, from_toml_error};
 use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::{
-    Aabb, BoundaryModel, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties, Muller2003Params, Real,
-    SolverConfig, TimeStepParams, Vec3, WorldConfig,
+    Aabb, BoundaryModel, ComputeDevice, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties,
+    Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, WorldConfig,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -124,6 +124,26 @@ struct SimulationSection {
     max_particles: usize,
     #[serde(default)]
     periodic: [bool; 3],
+    #[serde(default)]
+    device: DeviceName,
+}
+
+/// `simulation.device`: where the solver runs.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum DeviceName {
+    #[default]
+    Cpu,
+    Gpu,
+}
+
+impl From<DeviceName> for ComputeDevice {
+    fn from(d: DeviceName) -> Self {
+        match d {
+            DeviceName::Cpu => ComputeDevice::Cpu,
+            DeviceName::Gpu => ComputeDevice::Gpu,
+        }
+    }
 }
 
 fn default_gravity() -> [Real; 3] {
@@ -361,6 +381,7 @@ impl SceneFile {
             emitters: flow::emitters(&self.emitters)?,
             outflows: flow::outflows(&self.outflows),
             domain: self.domain.map(Aabb::from),
+            device: self.simulation.device.into(),
         };
         Ok(Scene {
             name: name.to_string(),

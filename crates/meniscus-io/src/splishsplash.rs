@@ -133,6 +133,7 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
         emitters: flow.emitters,
         outflows: Vec::new(),
         domain: flow.domain,
+        device: Default::default(),
     };
     let description = format!("imported from SPlisHSPlasH scene {name}");
     Ok(Scene {

@@ -26,6 +26,7 @@ fn dam_break() -> WorldConfig {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
     }
 }

@@ -53,6 +53,7 @@ fn dam_break_frame() -> Frame {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
     };
     World::new(config).expect("valid dam break").frame()
@@ -316,6 +317,7 @@ fn frames_of_an_emitting_world_are_drawn_whole_as_the_count_grows() {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
     };
     config.emitters.push(meniscus_sph::Emitter {

@@ -45,6 +45,7 @@ fn config(with_boxes: bool) -> WorldConfig {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids,
     }
 }

@@ -42,6 +42,7 @@ fn main() {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
     };
     let setup = Instant::now();

@@ -42,6 +42,7 @@ fn dfsph_config(container: Aabb, blocks: Vec<Aabb>, max_dt: Real) -> WorldConfig
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
         periodic: [false; 3],
     }

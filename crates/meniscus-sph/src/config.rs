@@ -49,6 +49,29 @@ pub struct WorldConfig {
     pub outflows: Vec<Aabb>,
     /// A box (m) outside which fluid particles are removed at the end of a step; `None`: no such box.
     pub domain: Option<Aabb>,
+    /// Where the solver runs. This crate steps on the CPU only: [`ComputeDevice::Gpu`] asks the caller to put the
+    /// GPU solver of `meniscus-gpu` in (see [`crate::World::replace_solver`]).
+    pub device: ComputeDevice,
+}
+
+/// The processor a world's solver runs on (scene key `simulation.device`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ComputeDevice {
+    /// The CPU, on the rayon thread pool (the default).
+    #[default]
+    Cpu,
+    /// A GPU through wgpu compute shaders (DFSPH only; crate `meniscus-gpu`).
+    Gpu,
+}
+
+impl ComputeDevice {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cpu => "cpu",
+            Self::Gpu => "gpu",
+        }
+    }
 }
 
 /// Physical properties of the fluid.

@@ -46,6 +46,19 @@ pub enum SimError {
         /// Which field went bad.
         field: &'static str,
     },
+    /// The solver's device failed (a GPU lost, a read-back that failed): the step did not complete.
+    #[error(
+        "simulation stopped at t = {time:.5} s (step {step}): {message}. The frames written so far are kept; \
+         continue from the last checkpoint, or run with --device cpu"
+    )]
+    DeviceFault {
+        /// Simulated time (s).
+        time: Real,
+        /// Step counter.
+        step: u64,
+        /// What failed.
+        message: String,
+    },
     /// A particle reached an implausible speed: the explicit integration is blowing up.
     #[error(
         "simulation became unstable at t = {time:.5} s (step {step}): particle speed {speed:.3} m/s exceeds the \

@@ -37,8 +37,8 @@ pub use aabb::Aabb;
 pub use boundary::{Solid, SolidMotion, SolidShape, Transform, TriangleMesh};
 pub use compression::SimWarning;
 pub use config::{
-    BoundaryModel, DfsphParams, FlipParams, FlipTransfer, FluidProperties, Muller2003Params, SolverConfig,
-    TimeStepParams, VolumeMapParams, WorldConfig,
+    BoundaryModel, ComputeDevice, DfsphParams, FlipParams, FlipTransfer, FluidProperties, Muller2003Params,
+    SolverConfig, TimeStepParams, VolumeMapParams, WorldConfig,
 };
 pub use emitter::{Emitter, EmitterShape};
 pub use error::{ConfigError, SimError};

@@ -100,6 +100,18 @@ impl ParticleScan {
         Self::combine(chunks, n)
     }
 
+    /// A scan made elsewhere (e.g. on a GPU): `compression_sum` is Σ max(ρ − ρ₀, 0)/ρ₀ over the `n` particles.
+    pub fn from_parts(
+        non_finite: Option<(usize, &'static str)>,
+        max_speed: Real,
+        (compression_sum, max_compression): (f64, Real),
+        outside: usize,
+        n: usize,
+    ) -> Self {
+        let avg_compression = if n == 0 { 0.0 } else { (compression_sum / n as f64) as Real };
+        Self { non_finite, max_speed, avg_compression, max_compression, outside, compression_sum }
+    }
+
     fn combine(chunks: &[ParticleScan], n: usize) -> Self {
         let bad_x = chunks.iter().filter_map(|c| c.non_finite).find(|&(_, f)| f == "position");
         let bad_v = chunks.iter().filter_map(|c| c.non_finite).find(|&(_, f)| f == "velocity");

@@ -171,6 +171,9 @@ impl World {
             self.rebuild_neighbors_reordering();
         }
         let report = self.solver.step(&mut self.particles, &self.neighbors, &self.env);
+        if let Some(message) = self.solver.take_fault() {
+            return Err(SimError::DeviceFault { time: self.time as Real, step: self.steps, message });
+        }
         if let Some(p) = self.neighbors.periodic {
             self.particles.positions.par_iter_mut().for_each(|x| *x = p.wrap_position(*x));
         }
@@ -178,8 +181,13 @@ impl World {
         let t0 = self.time;
         self.time += report.dt as f64;
         self.steps += 1;
-        let (removed, emitted) = self.exchange_particles(t0);
-        let scan = ParticleScan::of(&self.particles, &self.config, &mut self.reorder.scans);
+        let (scan, (removed, emitted)) = match self.solver.resident_scan() {
+            Some(scan) => (scan, (0, 0)),
+            None => {
+                let exchanged = self.exchange_particles(t0);
+                (ParticleScan::of(&self.particles, &self.config, &mut self.reorder.scans), exchanged)
+            }
+        };
         if let Some((particle, field)) = scan.non_finite {
             return Err(SimError::NonFinite { time: self.time as Real, step: self.steps, particle, field });
         }
@@ -290,19 +298,45 @@ impl World {
         Ok(())
     }
 
-    /// A snapshot of the current state.
+    /// A snapshot of the current state (read back from the GPU when the solver runs there).
     pub fn frame(&self) -> Frame {
+        let resident = self.solver.read_back();
+        let p = resident.as_ref().unwrap_or(&self.particles);
         Frame {
             time: self.time as Real,
             step: self.steps,
             particle_radius: self.particle_radius(),
             rest_density: self.config.fluid.rest_density,
             container: Some(self.config.container),
-            positions: self.particles.positions.clone(),
-            velocities: self.particles.velocities.clone(),
-            densities: self.particles.densities.clone(),
-            pressures: self.particles.pressures.clone(),
+            positions: p.positions.clone(),
+            velocities: p.velocities.clone(),
+            densities: p.densities.clone(),
+            pressures: p.pressures.clone(),
             solids: self.solver.solid_poses(),
+        }
+    }
+
+    /// Replaces the solver before the first step: `make` gets the current one (for its boundary), the particles
+    /// and the environment, and returns the new solver (e.g. the GPU solver of `meniscus-gpu`). Fails with
+    /// `make`'s error, or with `too_late` once the world has stepped, changing nothing.
+    pub fn replace_solver<E>(
+        &mut self,
+        too_late: E,
+        make: impl FnOnce(&dyn Solver, &FluidParticles, &Environment) -> Result<Box<dyn Solver>, E>,
+    ) -> Result<(), E> {
+        if self.steps > 0 {
+            return Err(too_late);
+        }
+        let solver = make(self.solver.as_ref(), &self.particles, &self.env)?;
+        self.solver = solver;
+        Ok(())
+    }
+
+    /// Copies the particles back from where the solver keeps them (a GPU) into [`Self::particles`]; a no-op for
+    /// solvers that step the host's particles. [`Self::particles`] is stale on a GPU world until this is called.
+    pub fn sync_particles(&mut self) {
+        if let Some(p) = self.solver.read_back() {
+            self.particles = p;
         }
     }
 
@@ -398,7 +432,7 @@ impl World {
         self.last_report
     }
 
-    /// The fluid particles.
+    /// The fluid particles (on a GPU world as of the last [`Self::sync_particles`]).
     pub fn particles(&self) -> &FluidParticles {
         &self.particles
     }
@@ -430,7 +464,8 @@ impl World {
 
     /// The complete dynamic state, for checkpoints.
     pub fn state(&self) -> WorldState {
-        let p = &self.particles;
+        let resident = self.solver.read_back();
+        let p = resident.as_ref().unwrap_or(&self.particles);
         WorldState {
             time: self.time,
             steps: self.steps,

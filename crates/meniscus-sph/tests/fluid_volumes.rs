@@ -36,6 +36,7 @@ fn config() -> WorldConfig {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
     }
 }

@@ -105,6 +105,7 @@ fn config(flow: Flow, method: Method) -> WorldConfig {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: vec![slab(-wall, 0.0, extent, SolidMotion::Static), slab(L, L + wall, extent, top)],
     }
 }

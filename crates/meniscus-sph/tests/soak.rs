@@ -86,6 +86,7 @@ fn soak_world(solver: SolverConfig, solids: Vec<Solid>) -> World {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids,
     })
     .unwrap()

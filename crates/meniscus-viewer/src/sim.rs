@@ -279,6 +279,7 @@ mod tests {
             emitters: Vec::new(),
             outflows: Vec::new(),
             domain: None,
+            device: Default::default(),
             solids: Vec::new(),
         }
     }

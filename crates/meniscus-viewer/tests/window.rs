@@ -54,6 +54,7 @@ fn small_dam() -> WorldConfig {
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: vec![Solid {
             shape: SolidShape::Box { half_extents: Vec3::new(0.05, 0.08, 0.05) },
             transform: Transform { translation: Vec3::new(0.65, 0.08, 0.1), ..Transform::default() },

@@ -515,6 +515,10 @@ impl Solver for Dfsph {
         Some(&self.boundary.positions)
     }
 
+    fn static_boundary(&self) -> Option<&BoundaryParticles> {
+        Some(&self.boundary)
+    }
+
     fn track_static_solid_impulses(&mut self) -> bool {
         self.start_tracking();
         true

@@ -155,6 +155,29 @@ pub trait Solver: Send + std::fmt::Debug {
         None
     }
 
+    /// The static boundary particles with their volumes, if the solver uses them (DFSPH), e.g. to hand them to
+    /// another solver ([`crate::World::replace_solver`]).
+    fn static_boundary(&self) -> Option<&crate::boundary::BoundaryParticles> {
+        None
+    }
+
+    /// For solvers whose particles live elsewhere (on a GPU, stepped there without copies to the host): the
+    /// particles as they stand now, read back. `None` for solvers that step the host's particles.
+    fn read_back(&self) -> Option<FluidParticles> {
+        None
+    }
+
+    /// A fault of the solver's device in the last step (e.g. a GPU lost), taken once; the world stops with it.
+    fn take_fault(&mut self) -> Option<String> {
+        None
+    }
+
+    /// For the same solvers: the after-step scan (non-finite values, speed, compression) made where the
+    /// particles live, for the step just taken. The world then neither scans nor exchanges host particles.
+    fn resident_scan(&self) -> Option<crate::stats::ParticleScan> {
+        None
+    }
+
     /// From the next step on, keep the fluid's impulse on each static solid ([`Self::static_solid_impulses`]) and
     /// each fluid particle's on the static boundary ([`Self::static_boundary_impulses`]).
     /// Observation only: the steps are unchanged. Returns false when the solver cannot (then it stays empty).
@@ -194,13 +217,13 @@ pub fn max_speed(velocities: &[Vec3]) -> Real {
 
 /// A solver clock `t` (s, f64) as solver state: its bits split into three integers of at most 22 bits, each
 /// exact in an f32, so a checkpoint restores the clock bit for bit.
-pub(crate) fn clock_to_f32s(t: f64) -> [Real; 3] {
+pub fn clock_to_f32s(t: f64) -> [Real; 3] {
     let bits = t.to_bits();
     [(bits >> 44) as Real, ((bits >> 22) & 0x3f_ffff) as Real, (bits & 0x3f_ffff) as Real]
 }
 
 /// Inverse of [`clock_to_f32s`]; `None` when a part is not a 22-bit integer.
-pub(crate) fn f32s_to_clock(parts: [Real; 3]) -> Option<f64> {
+pub fn f32s_to_clock(parts: [Real; 3]) -> Option<f64> {
     let part = |x: Real| ((0.0..4_194_304.0).contains(&x) && x.fract() == 0.0).then_some(x as u64);
     Some(f64::from_bits((part(parts[0])? << 44) | (part(parts[1])? << 22) | part(parts[2])?))
 }

@@ -24,6 +24,7 @@ pub fn dfsph_config(radius: Real, container: Aabb, blocks: Vec<Aabb>) -> WorldCo
         emitters: Vec::new(),
         outflows: Vec::new(),
         domain: None,
+        device: Default::default(),
         solids: Vec::new(),
     }
 }

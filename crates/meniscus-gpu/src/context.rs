@@ -1,0 +1,72 @@
+//! The adapter and device the solver runs on, with the adapter's real limits.
+
+use crate::GpuError;
+
+/// Storage buffers the DFSPH passes bind at once (see `shaders/dfsph.wgsl`).
+pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 12;
+
+/// Bytes per particle in the largest per-particle buffer (one `vec4<f32>`).
+const BYTES_PER_PARTICLE: u64 = 16;
+
+/// A wgpu device for compute, created with every limit the adapter offers.
+#[derive(Debug)]
+pub struct GpuDevice {
+    /// The logical device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// "name (backend)" of the adapter.
+    pub description: String,
+    /// The limits the device was created with (the adapter's own).
+    pub limits: wgpu::Limits,
+}
+
+impl GpuDevice {
+    /// The default adapter (honours `WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`), with compute.
+    pub fn new() -> Result<Self, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
+            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let description = format!("{} ({:?})", info.name, info.backend);
+        if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
+            return Err(GpuError::NoCompute(description));
+        }
+        let limits = adapter.limits();
+        if limits.max_storage_buffers_per_shader_stage < STORAGE_BUFFERS_NEEDED {
+            return Err(GpuError::Limit {
+                adapter: description,
+                limit: "max_storage_buffers_per_shader_stage",
+                has: limits.max_storage_buffers_per_shader_stage as u64,
+                needs: STORAGE_BUFFERS_NEEDED as u64,
+            });
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("meniscus-gpu"),
+            required_limits: limits.clone(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        Ok(Self { device, queue, description, limits })
+    }
+
+    /// The most fluid particles this device holds: one per-particle buffer binding of `vec4<f32>` must fit
+    /// `max_storage_buffer_binding_size` and `max_buffer_size`.
+    pub fn particle_capacity(&self) -> u64 {
+        self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size) / BYTES_PER_PARTICLE
+    }
+
+    /// Fails with the limit's name unless `particles` fluid (or boundary) particles fit.
+    pub(crate) fn check_capacity(&self, particles: usize) -> Result<(), GpuError> {
+        let capacity = self.particle_capacity();
+        if particles as u64 > capacity {
+            return Err(GpuError::Limit {
+                adapter: self.description.clone(),
+                limit: "max_storage_buffer_binding_size (16 bytes per particle)",
+                has: capacity,
+                needs: particles as u64,
+            });
+        }
+        Ok(())
+    }
+}

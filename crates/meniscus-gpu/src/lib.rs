@@ -1,0 +1,121 @@
+//! DFSPH on the GPU for Meniscus, through wgpu compute shaders (Vulkan, Metal, DX12; Mesa's lavapipe in CI).
+//!
+//! The step is `meniscus-sph`'s DFSPH (Bender & Koschier 2015/2017, Akinci 2012 boundary particles) as WGSL
+//! passes over particles kept on the device in `f32`: a counting sort into grid cells every step (atomic
+//! counts, a hierarchical prefix scan, scatter, then each cell in its previous order so that results are
+//! deterministic), densities and factors, the two solves with warm starts and the CPU's stopping rules,
+//! viscosity, XSPH and wall friction, the CFL step, advection. Only the reduced residuals (16 bytes per
+//! iteration) come back to the host while stepping; particles come back when a frame or checkpoint is taken.
+//!
+//! [`attach`] puts the solver into a [`World`] built on the CPU (which samples the boundary and fills the
+//! fluid), so scene files, frames, checkpoints and the CLI work as with the CPU solver.
+
+mod buffers;
+mod context;
+mod layout;
+mod pipelines;
+mod solver;
+
+pub use context::GpuDevice;
+pub use solver::GpuDfsph;
+
+use meniscus_sph::solver::Solver;
+use meniscus_sph::{BoundaryModel, SolverConfig, World, WorldConfig};
+
+/// Why the GPU solver cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No adapter at all.
+    #[error(
+        "no GPU adapter found ({0}); install a driver (e.g. Mesa's lavapipe: apt-get install mesa-vulkan-drivers \
+         libvulkan1), set WGPU_BACKEND=vulkan|gl, or run with --device cpu"
+    )]
+    NoAdapter(String),
+    /// The adapter has no compute shaders (e.g. an old GL driver).
+    #[error("the GPU adapter {0} has no compute shaders; run with --device cpu")]
+    NoCompute(String),
+    /// A device limit is too small for this solver or scene.
+    #[error(
+        "the GPU adapter {adapter} has {limit} = {has}, this run needs {needs}; use a smaller scene or --device cpu"
+    )]
+    Limit {
+        /// The adapter.
+        adapter: String,
+        /// The limit's name (as in `wgpu::Limits`).
+        limit: &'static str,
+        /// What the adapter offers.
+        has: u64,
+        /// What the run needs.
+        needs: u64,
+    },
+    /// The container's grid has more cells than the prefix scan handles.
+    #[error(
+        "the container's grid has {cells} cells of one kernel support, the GPU scan handles at most {limit}; use a \
+         smaller container, a larger particle_radius or --device cpu"
+    )]
+    GridTooLarge {
+        /// Cells of the grid.
+        cells: u64,
+        /// The most cells.
+        limit: u64,
+    },
+    /// The device refused to start.
+    #[error("could not create a GPU device: {0}; run with --device cpu")]
+    Device(String),
+    /// The scene uses something the GPU solver does not do yet.
+    #[error("{key}: {why} on the GPU solver yet; run with --device cpu")]
+    Unsupported {
+        /// The scene key.
+        key: String,
+        /// What is missing.
+        why: String,
+    },
+    /// The world has already stepped on another solver.
+    #[error("the world has already stepped; attach the GPU solver before the first step")]
+    AlreadyStepped,
+}
+
+fn unsupported(key: impl Into<String>, why: &str) -> GpuError {
+    GpuError::Unsupported { key: key.into(), why: why.into() }
+}
+
+/// Fails, naming the scene key, unless the GPU solver can run `config`: DFSPH with boundary particles, static
+/// solids only, no emitters, outflows, domain box or periodic axes.
+pub fn check_supported(config: &WorldConfig) -> Result<(), GpuError> {
+    let SolverConfig::Dfsph(p) = config.solver else {
+        return Err(unsupported("solver.method", "only \"dfsph\" runs"));
+    };
+    if p.boundary != BoundaryModel::Particles {
+        return Err(unsupported("boundary.method", "volume maps do not run"));
+    }
+    if let Some(k) = config.solids.iter().position(|s| s.is_moving()) {
+        return Err(unsupported(format!("solids[{k}]"), "moving and floating solids do not run"));
+    }
+    if !config.emitters.is_empty() {
+        return Err(unsupported("emitters", "emitters do not run"));
+    }
+    if !config.outflows.is_empty() || config.domain.is_some() {
+        return Err(unsupported(if config.domain.is_some() { "domain" } else { "outflows" }, "outflows do not run"));
+    }
+    if config.periodic.iter().any(|&a| a) {
+        return Err(unsupported("simulation.periodic", "periodic axes do not run"));
+    }
+    Ok(())
+}
+
+/// Replaces the CPU solver of `world` (built, not yet stepped) by [`GpuDfsph`] on the default adapter and
+/// returns the adapter's "name (backend)".
+pub fn attach(world: &mut World) -> Result<String, GpuError> {
+    let config = world.config().clone();
+    check_supported(&config)?;
+    let SolverConfig::Dfsph(params) = config.solver else { unreachable!("checked above") };
+    let gpu = GpuDevice::new()?;
+    let description = gpu.description.clone();
+    world.replace_solver(GpuError::AlreadyStepped, |old, particles, _env| {
+        let boundary = old.static_boundary().ok_or_else(|| unsupported("solver.method", "only \"dfsph\" runs"))?;
+        let lattice_sum = old.lattice_kernel_sum(config.particle_radius);
+        let solver = GpuDfsph::new(gpu, &config, params, boundary, particles, lattice_sum)?;
+        Ok(Box::new(solver) as Box<dyn Solver>)
+    })?;
+    Ok(description)
+}

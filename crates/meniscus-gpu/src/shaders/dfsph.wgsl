@@ -1,0 +1,387 @@
+// The passes of one DFSPH step (Bender & Koschier 2015/2017, as `meniscus-sph`'s `dfsph_bender2017.rs`, whose
+// doc comments give the equations) over cell-sorted particles, with Akinci 2012 boundary particles. Pairs are
+// found by sweeping the 9 rows of 3 consecutive cells around each particle; nothing per pair is stored.
+// Reductions: a fixed tree per workgroup into `partials`, then `finish` in one workgroup in fixed order, so
+// every result is the same from run to run.
+
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4f>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vec4f>;
+// This step's summed stiffness increments κ̃ of the divergence (x) and constant-density (y) solves: the next
+// step's warm starts.
+@group(0) @binding(3) var<storage, read_write> warm: array<vec2f>;
+// Σᵦ ψᵦ ∇Wᵢᵦ (xyz, kg/m⁴) and the DFSPH factor αᵢ (w).
+@group(0) @binding(4) var<storage, read_write> site: array<vec4f>;
+// ρᵢ (kg/m³), neighbour count, unused, the current stiffness κ̃ᵢ (m⁵/(kg s²)) the velocity passes read.
+@group(0) @binding(5) var<storage, read_write> dens: array<vec4f>;
+// Non-pressure acceleration (xyz, m/s²) and the pressure (w, Pa) accumulated over both solves.
+@group(0) @binding(6) var<storage, read_write> acc: array<vec4f>;
+@group(0) @binding(7) var<storage, read_write> partials: array<vec4f>;
+@group(0) @binding(8) var<storage, read> cells: array<u32>;
+// Boundary particles: position (xyz) and ψ (w, kg); their surface frames (normal, depth) for the no-slip
+// friction; their cell starts on the same grid.
+@group(0) @binding(9) var<storage, read> bpos: array<vec4f>;
+@group(0) @binding(10) var<storage, read> bframe: array<vec4f>;
+@group(0) @binding(11) var<storage, read> bcells: array<u32>;
+// First non-finite position and velocity as u32::MAX − index (0: none), by atomicMax.
+@group(0) @binding(12) var<storage, read_write> faults: array<atomic<u32>, 2>;
+
+var<workgroup> red: array<vec4f, WG>;
+
+// (Σ, max, Σ, max) per component: the one reduction every pass uses.
+fn combine(a: vec4f, b: vec4f) -> vec4f {
+    return vec4f(a.x + b.x, max(a.y, b.y), a.z + b.z, max(a.w, b.w));
+}
+
+// Reduces `value` over the workgroup into partials[wgi]; every invocation must call it.
+fn reduce_workgroup(t: u32, wgi: u32, value: vec4f) {
+    red[t] = value;
+    for (var s = WG / 2u; s > 0u; s >>= 1u) {
+        workgroupBarrier();
+        if t < s {
+            red[t] = combine(red[t], red[t + s]);
+        }
+    }
+    if t == 0u {
+        partials[wgi] = red[0];
+    }
+}
+
+// Combines partials[0 .. counts.w] into partials[counts.w], in one workgroup, in a fixed order.
+@compute @workgroup_size(128)
+fn finish(@builtin(local_invocation_index) t: u32) {
+    var v = vec4f(0.0);
+    for (var k = t; k < p.counts.w; k += WG) {
+        v = combine(v, partials[k]);
+    }
+    red[t] = v;
+    for (var s = WG / 2u; s > 0u; s >>= 1u) {
+        workgroupBarrier();
+        if t < s {
+            red[t] = combine(red[t], red[t + s]);
+        }
+    }
+    if t == 0u {
+        partials[p.counts.w] = red[0];
+    }
+}
+
+// Step 1: ρᵢ = m W(0) + Σⱼ m Wᵢⱼ + Σᵦ ψᵦ Wᵢᵦ; αᵢ = 1/(|Σⱼ m∇Wᵢⱼ + Σᵦ ψᵦ∇Wᵢᵦ|² + Σⱼ |m∇Wᵢⱼ|²); the pressure reset.
+@compute @workgroup_size(128)
+fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i >= p.dims_n.w {
+        return;
+    }
+    let m = p.fluid.x;
+    let h2 = p.kernel.x * p.kernel.x;
+    let xi = pos[i].xyz;
+    let c = cell_of(xi);
+    var rho = m * p.kernel.z;
+    var grad_sum = vec3f(0.0);
+    var grad_sq = 0.0;
+    var bgrad = vec3f(0.0);
+    var count = 0u;
+    for (var r = 0u; r < 9u; r++) {
+        let first = row_first_cell(c, r);
+        for (var j = cells[first]; j < cells[first + 3u]; j++) {
+            let d = xi - pos[j].xyz;
+            let r2 = dot(d, d);
+            if r2 <= h2 && j != i {
+                let len = sqrt(r2);
+                let g = m * kernel_grad(d, len);
+                rho += m * kernel_w(len * p.kernel.y);
+                grad_sum += g;
+                grad_sq += dot(g, g);
+                count++;
+            }
+        }
+        for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
+            let xb = bpos[b];
+            let d = xi - xb.xyz;
+            let r2 = dot(d, d);
+            if r2 <= h2 {
+                let len = sqrt(r2);
+                rho += xb.w * kernel_w(len * p.kernel.y);
+                bgrad += xb.w * kernel_grad(d, len);
+                count++;
+            }
+        }
+    }
+    let s = grad_sum + bgrad;
+    let denom = dot(s, s) + grad_sq;
+    var alpha = 0.0;
+    if denom > 1.0e-9 * max(grad_sq, 1.17549435e-38) {
+        alpha = 1.0 / denom;
+    }
+    site[i] = vec4f(bgrad, alpha);
+    dens[i] = vec4f(rho, f32(count), 0.0, 0.0);
+    acc[i].w = 0.0;
+}
+
+// Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + vᵢ·Σᵦ ψᵦ∇Wᵢᵦ (static boundary particles do not move).
+fn density_rate(i: u32) -> f32 {
+    let m = p.fluid.x;
+    let h2 = p.kernel.x * p.kernel.x;
+    let xi = pos[i].xyz;
+    let vi = vel[i].xyz;
+    let c = cell_of(xi);
+    var rate = dot(vi, site[i].xyz);
+    for (var r = 0u; r < 9u; r++) {
+        let first = row_first_cell(c, r);
+        for (var j = cells[first]; j < cells[first + 3u]; j++) {
+            let d = xi - pos[j].xyz;
+            let r2 = dot(d, d);
+            if r2 <= h2 && j != i {
+                rate += m * dot(vi - vel[j].xyz, kernel_grad(d, sqrt(r2)));
+            }
+        }
+    }
+    return rate;
+}
+
+// Divergence-free solve residual: Dρᵢ/Dt (0 with fewer than `counts.z` neighbours), κ̃ᵢ = residual αᵢ / Δt_prev.
+@compute @workgroup_size(128)
+fn residual_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let wgi = flat_workgroup(wg);
+    let i = wgi * WG + t;
+    var value = 0.0;
+    if i < p.dims_n.w {
+        if dens[i].y >= f32(p.counts.z) {
+            value = max(density_rate(i), 0.0);
+        }
+        dens[i].w = value * site[i].w / p.fluid.w;
+    }
+    reduce_workgroup(t, wgi, vec4f(value, 0.0, 0.0, 0.0));
+}
+
+// Constant-density solve residual: ρ*ᵢ − ρ₀ with ρ*ᵢ = ρᵢ + Δt Dρᵢ/Dt, κ̃ᵢ = residual αᵢ / Δt².
+@compute @workgroup_size(128)
+fn residual_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let wgi = flat_workgroup(wg);
+    let i = wgi * WG + t;
+    var value = 0.0;
+    if i < p.dims_n.w {
+        let dt = p.fluid.z;
+        value = max(dens[i].x + dt * density_rate(i) - p.fluid.y, 0.0);
+        dens[i].w = value * site[i].w / (dt * dt);
+    }
+    reduce_workgroup(t, wgi, vec4f(value, 0.0, 0.0, 0.0));
+}
+
+// vᵢ −= Δt (κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ + Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ); the pressure gains κ̃ᵢ ρᵢ². Returns κ̃ᵢ.
+fn velocity_update(i: u32, dt: f32) -> f32 {
+    let m = p.fluid.x;
+    let h2 = p.kernel.x * p.kernel.x;
+    let xi = pos[i].xyz;
+    let ki = dens[i].w;
+    let c = cell_of(xi);
+    var a = ki * site[i].xyz;
+    for (var r = 0u; r < 9u; r++) {
+        let first = row_first_cell(c, r);
+        for (var j = cells[first]; j < cells[first + 3u]; j++) {
+            let d = xi - pos[j].xyz;
+            let r2 = dot(d, d);
+            if r2 <= h2 && j != i {
+                a += (m * (ki + dens[j].w)) * kernel_grad(d, sqrt(r2));
+            }
+        }
+    }
+    vel[i] = vec4f(vel[i].xyz - dt * a, 0.0);
+    let rho = dens[i].x;
+    acc[i].w += ki * rho * rho;
+    return ki;
+}
+
+// Warm starts ([BK17]): κ̃ᵢ = ½ · last step's summed increments, which then start again from 0.
+@compute @workgroup_size(128)
+fn warm_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i >= p.dims_n.w {
+        return;
+    }
+    dens[i].w = 0.5 * warm[i].x;
+    warm[i].x = 0.0;
+}
+
+// The same for the constant-density solve, after the prediction v* = v + Δt a.
+@compute @workgroup_size(128)
+fn warm_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i >= p.dims_n.w {
+        return;
+    }
+    vel[i] = vec4f(vel[i].xyz + p.fluid.z * acc[i].xyz, 0.0);
+    dens[i].w = 0.5 * warm[i].y;
+    warm[i].y = 0.0;
+}
+
+@compute @workgroup_size(128)
+fn velocity_warm_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i < p.dims_n.w {
+        velocity_update(i, p.fluid.w);
+    }
+}
+
+@compute @workgroup_size(128)
+fn velocity_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i < p.dims_n.w {
+        warm[i].x += velocity_update(i, p.fluid.w);
+    }
+}
+
+@compute @workgroup_size(128)
+fn velocity_warm_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i < p.dims_n.w {
+        velocity_update(i, p.fluid.z);
+    }
+}
+
+@compute @workgroup_size(128)
+fn velocity_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i < p.dims_n.w {
+        warm[i].y += velocity_update(i, p.fluid.z);
+    }
+}
+
+// Morris et al. 1997 no-slip factor β = min(1.5, 1 + d_B/d_A) (see `boundary/morris.rs`).
+fn morris_beta(xa: vec3f, xb: vec3f, frame: vec4f) -> f32 {
+    let n = frame.xyz;
+    let db = frame.w;
+    if db <= 0.0 || all(n == vec3f(0.0)) {
+        return 1.0;
+    }
+    let da = dot(n, xa - xb) - db;
+    if da * 0.5 <= db {
+        return 1.5;
+    }
+    return 1.0 + db / da;
+}
+
+// Step 3: gravity, viscosity (Koschier et al. 2019 Sec. 5.1), XSPH and the walls' friction; reduces the CFL
+// speed² |vᵢ + Δt_prev aᵢ|² (max, in y).
+@compute @workgroup_size(128)
+fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let wgi = flat_workgroup(wg);
+    let i = wgi * WG + t;
+    var speed2 = 0.0;
+    if i < p.dims_n.w {
+        let m = p.fluid.x;
+        let h2 = p.kernel.x * p.kernel.x;
+        let visc = p.viscous.x;
+        let bvisc = p.viscous.y;
+        let xsph = p.viscous.z;
+        let eps = p.viscous.w;
+        let xi = pos[i].xyz;
+        let vi = vel[i].xyz;
+        let c = cell_of(xi);
+        var a = p.gravity.xyz;
+        if visc > 0.0 || xsph > 0.0 {
+            for (var r = 0u; r < 9u; r++) {
+                let first = row_first_cell(c, r);
+                for (var j = cells[first]; j < cells[first + 3u]; j++) {
+                    let d = xi - pos[j].xyz;
+                    let r2 = dot(d, d);
+                    if r2 <= h2 && j != i {
+                        let len = sqrt(r2);
+                        let vij = vi - vel[j].xyz;
+                        let rho_j = dens[j].x;
+                        a += (dot(vij, d) * visc / (rho_j * (r2 + eps))) * (m * kernel_grad(d, len));
+                        a -= (kernel_w(len * p.kernel.y) * xsph / rho_j) * vij;
+                    }
+                }
+            }
+        }
+        if bvisc > 0.0 {
+            var f = vec3f(0.0);
+            for (var r = 0u; r < 9u; r++) {
+                let first = row_first_cell(c, r);
+                for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
+                    let xb = bpos[b];
+                    let d = xi - xb.xyz;
+                    let r2 = dot(d, d);
+                    if r2 <= h2 {
+                        let beta = morris_beta(xi, xb.xyz, bframe[b]);
+                        f += (xb.w * beta * dot(vi, d) / (r2 + eps)) * kernel_grad(d, sqrt(r2));
+                    }
+                }
+            }
+            a += (bvisc / dens[i].x) * f;
+        }
+        acc[i] = vec4f(a, acc[i].w);
+        let v = vi + p.fluid.w * a;
+        speed2 = dot(v, v);
+    }
+    reduce_workgroup(t, wgi, vec4f(0.0, speed2, 0.0, 0.0));
+}
+
+fn finite3(v: vec3f) -> bool {
+    // NaN fails every comparison; ±∞ exceeds the largest finite f32.
+    return all(abs(v) <= vec3f(3.4028235e38));
+}
+
+// Step 5: x += Δt v, the last-resort guard at the container faces; reduces the after-step scan
+// (Σ compression, max speed², guard hits, max compression) and flags the first non-finite particle.
+@compute @workgroup_size(128)
+fn advect(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let wgi = flat_workgroup(wg);
+    let i = wgi * WG + t;
+    var stats = vec4f(0.0);
+    if i < p.dims_n.w {
+        var v = vel[i].xyz;
+        var x = pos[i].xyz + p.fluid.z * v;
+        var hit = false;
+        for (var k = 0; k < 3; k++) {
+            if x[k] < p.box_min[k] {
+                x[k] = p.box_min[k];
+                v[k] = max(v[k], 0.0);
+                hit = true;
+            } else if x[k] > p.box_max[k] {
+                x[k] = p.box_max[k];
+                v[k] = min(v[k], 0.0);
+                hit = true;
+            }
+        }
+        pos[i] = vec4f(x, 0.0);
+        vel[i] = vec4f(v, 0.0);
+        if !finite3(x) {
+            atomicMax(&faults[0], 0xffffffffu - i);
+        }
+        if !finite3(v) {
+            atomicMax(&faults[1], 0xffffffffu - i);
+        }
+        let rho0 = p.fluid.y;
+        let e = max((dens[i].x - rho0) / rho0, 0.0);
+        stats = vec4f(e, dot(v, v), select(0.0, 1.0, hit), e);
+    }
+    reduce_workgroup(t, wgi, stats);
+}
+
+// For the tests: each particle's fluid (x) and boundary (y) neighbours within h, found as the passes find them.
+@compute @workgroup_size(128)
+fn neighbor_counts(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    let i = flat_workgroup(wg) * WG + t;
+    if i >= p.dims_n.w {
+        return;
+    }
+    let h2 = p.kernel.x * p.kernel.x;
+    let xi = pos[i].xyz;
+    let c = cell_of(xi);
+    var fluid = 0u;
+    var boundary = 0u;
+    for (var r = 0u; r < 9u; r++) {
+        let first = row_first_cell(c, r);
+        for (var j = cells[first]; j < cells[first + 3u]; j++) {
+            let d = xi - pos[j].xyz;
+            fluid += select(0u, 1u, dot(d, d) <= h2 && j != i);
+        }
+        for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
+            let d = xi - bpos[b].xyz;
+            boundary += select(0u, 1u, dot(d, d) <= h2);
+        }
+    }
+    acc[i] = vec4f(f32(fluid), f32(boundary), 0.0, 0.0);
+}

@@ -1,0 +1,429 @@
+//! [`GpuDfsph`]: the DFSPH step of `meniscus-sph` (Bender & Koschier 2015/2017) on the GPU, behind the same
+//! [`Solver`] trait, with every particle array resident on the device.
+//!
+//! One step, as the CPU solver's: counting sort into cells and reorder; densities and factors αᵢ; the
+//! divergence-free solve; non-pressure accelerations and the CFL step; the constant-density solve; advection.
+//! Each solve iteration is one submission whose last pass reduces the mean residual on the GPU; the host reads
+//! back that one value (16 bytes) to decide whether to go on, with the CPU solver's stopping rules.
+
+use crate::GpuError;
+use crate::buffers::{DeviceBuffers, Sizes, read_mapped};
+use crate::context::GpuDevice;
+use crate::layout::{Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
+use crate::pipelines::Pipelines;
+use meniscus_sph::boundary::BoundaryParticles;
+use meniscus_sph::particles::FluidParticles;
+use meniscus_sph::solver::{Environment, FluidNeighbors, Solver, StepReport, clock_to_f32s, f32s_to_clock};
+use meniscus_sph::stats::ParticleScan;
+use meniscus_sph::{DfsphParams, Real, Vec3, WorldConfig};
+
+/// Fewest fluid + boundary neighbours for the divergence solve (as `MIN_NEIGHBORS_FOR_DIVERGENCE` on the CPU).
+const MIN_NEIGHBORS_FOR_DIVERGENCE: u32 = 20;
+
+/// The CPU solver's friction regularisation ε (`boundary::wall_tables::FRICTION_EPS`).
+const FRICTION_EPS: Real = 0.01;
+
+/// DFSPH on a GPU through wgpu compute shaders (see the module doc).
+#[derive(Debug)]
+pub struct GpuDfsph {
+    gpu: GpuDevice,
+    pipelines: Pipelines,
+    buffers: DeviceBuffers,
+    params: Params,
+    levels: Vec<ScanLevel>,
+    dfsph: DfsphParams,
+    particle_radius: Real,
+    mass: Real,
+    lattice_sum: Real,
+    /// 1 / the lattice's shear response ([`meniscus_sph::solver::nonpressure::lattice_shear_response`]).
+    viscosity_scale: Real,
+    /// Workgroups (x, y) of the particle passes and of the per-cell pass.
+    groups: (u32, u32),
+    cell_groups: (u32, u32),
+    last_dt: Real,
+    time: f64,
+    /// Host particles (and warm starts) still to be written to the device before the next step.
+    pending: Option<Vec<[f32; 2]>>,
+    last_scan: Option<ParticleScan>,
+    fault: Option<String>,
+    boundary_positions: Vec<Vec3>,
+}
+
+impl GpuDfsph {
+    /// A solver on `gpu` for the world of `config` (solver `dfsph`, see [`crate::check_supported`]) with its
+    /// static `boundary` and `particles`; `lattice_sum` is the CPU solver's rest-lattice kernel sum.
+    pub fn new(
+        gpu: GpuDevice,
+        config: &WorldConfig,
+        dfsph: DfsphParams,
+        boundary: &BoundaryParticles,
+        particles: &FluidParticles,
+        lattice_sum: Real,
+    ) -> Result<Self, GpuError> {
+        let n = particles.len();
+        gpu.check_capacity(n.max(boundary.positions.len()))?;
+        let r = config.particle_radius;
+        let h = 4.0 * r;
+        let grid = Grid::new(&config.container, h);
+        let cells = grid.cell_count();
+        let max_dim = gpu.limits.max_compute_workgroups_per_dimension;
+        let scan_limit = max_dim as u64 * crate::layout::SCAN_BLOCK as u64 - 1;
+        if cells > scan_limit {
+            return Err(GpuError::GridTooLarge { cells, limit: scan_limit });
+        }
+        let (levels, scan_len) = scan_levels(cells as u32 + 1);
+        let frames: Vec<[f32; 4]> = boundary.frames.iter().map(|f| f.to_array()).collect();
+        let binned = bin_boundary(&grid, &boundary.positions, &boundary.psi, &frames);
+        let groups = dispatch_size(n as u32, max_dim);
+        let cell_groups = dispatch_size(cells as u32, max_dim);
+        let pipelines = Pipelines::new(&gpu.device);
+        let sizes = Sizes {
+            particles: n,
+            partials: groups.0 as u64 * groups.1 as u64,
+            levels: &levels,
+            scan_len,
+            boundary: &binned,
+        };
+        let buffers = DeviceBuffers::new(&gpu, &pipelines, sizes);
+        let kernel = meniscus_sph::kernels::CubicSpline::new(h);
+        let viscosity_scale = 1.0 / meniscus_sph::solver::nonpressure::lattice_shear_response(&kernel, r);
+        let pi = std::f32::consts::PI;
+        let params = Params {
+            origin_inv_cell: grid.origin.extend(grid.inv_cell).to_array(),
+            dims_n: [grid.dims[0], grid.dims[1], grid.dims[2], n as u32],
+            counts: [binned.pos_psi.len() as u32, max_dim, MIN_NEIGHBORS_FOR_DIVERGENCE, groups.0 * groups.1],
+            kernel: [h, 1.0 / h, 8.0 / (pi * h * h * h), 48.0 / (pi * h * h * h)],
+            fluid: [particles.mass, config.fluid.rest_density, 0.0, 0.0],
+            viscous: [0.0, 0.0, 0.0, FRICTION_EPS * h * h],
+            gravity: config.gravity.extend(0.0).to_array(),
+            box_min: config.container.min.extend(0.0).to_array(),
+            box_max: config.container.max.extend(0.0).to_array(),
+        };
+        Ok(Self {
+            gpu,
+            pipelines,
+            buffers,
+            params,
+            levels,
+            dfsph,
+            particle_radius: r,
+            mass: particles.mass,
+            lattice_sum,
+            viscosity_scale,
+            groups,
+            cell_groups,
+            last_dt: 0.0,
+            time: 0.0,
+            pending: Some(vec![[0.0; 2]; n]),
+            last_scan: None,
+            fault: None,
+            boundary_positions: boundary.positions.clone(),
+        })
+    }
+
+    /// "name (backend)" of the adapter.
+    pub fn adapter(&self) -> &str {
+        &self.gpu.description
+    }
+
+    fn encoder(&self) -> wgpu::CommandEncoder {
+        self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("dfsph step") })
+    }
+
+    /// Records the DFSPH passes `entries`, in order, over all particles.
+    fn particle_passes(&self, encoder: &mut wgpu::CommandEncoder, entries: &[&str]) {
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+        pass.set_bind_group(0, &self.buffers.dfsph_group, &[]);
+        for entry in entries {
+            pass.set_pipeline(self.pipelines.dfsph.get(entry));
+            if *entry == "finish" {
+                pass.dispatch_workgroups(1, 1, 1);
+            } else {
+                pass.dispatch_workgroups(self.groups.0, self.groups.1, 1);
+            }
+        }
+    }
+
+    /// Records the counting sort into cells and the reorder of positions, velocities and warm starts.
+    fn sort_passes(&self, encoder: &mut wgpu::CommandEncoder) {
+        let b = &self.buffers;
+        encoder.clear_buffer(&b.cells, 0, None);
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &b.sort_group, &[]);
+            pass.set_pipeline(self.pipelines.sort.get("count"));
+            pass.dispatch_workgroups(self.groups.0, self.groups.1, 1);
+            let scan = &self.pipelines.scan;
+            let at = |k: usize| [k as u32 * b.level_stride];
+            for (k, level) in self.levels.iter().enumerate() {
+                pass.set_pipeline(scan.get("scan_blocks"));
+                pass.set_bind_group(0, &b.scan_group, &at(k));
+                pass.dispatch_workgroups(level.len.div_ceil(crate::layout::SCAN_BLOCK), 1, 1);
+            }
+            for (k, level) in self.levels.iter().enumerate().rev().filter(|(_, l)| l.has_sums == 1) {
+                pass.set_pipeline(scan.get("add_block_sums"));
+                pass.set_bind_group(0, &b.scan_group, &at(k));
+                pass.dispatch_workgroups(level.len.div_ceil(crate::layout::SCAN_BLOCK), 1, 1);
+            }
+            pass.set_bind_group(0, &b.sort_group, &[]);
+            pass.set_pipeline(self.pipelines.sort.get("scatter"));
+            pass.dispatch_workgroups(self.groups.0, self.groups.1, 1);
+            pass.set_pipeline(self.pipelines.sort.get("order_cells"));
+            pass.dispatch_workgroups(self.cell_groups.0, self.cell_groups.1, 1);
+            pass.set_bind_group(0, &b.gather_group, &[]);
+            pass.set_pipeline(self.pipelines.gather.get("gather"));
+            pass.dispatch_workgroups(self.groups.0, self.groups.1, 1);
+        }
+        let (v4, v2) = (b.n as u64 * 16, b.n as u64 * 8);
+        encoder.copy_buffer_to_buffer(&b.pos_alt, 0, &b.pos, 0, v4);
+        encoder.copy_buffer_to_buffer(&b.vel_alt, 0, &b.vel, 0, v4);
+        encoder.copy_buffer_to_buffer(&b.warm_alt, 0, &b.warm, 0, v2);
+    }
+
+    /// Submits `encoder` with a copy of the reduced value (and the fault flags) and reads them back.
+    fn submit_and_read(&self, mut encoder: wgpu::CommandEncoder) -> Result<([f32; 4], [u32; 2]), String> {
+        let b = &self.buffers;
+        encoder.copy_buffer_to_buffer(&b.partials, self.params.counts[3] as u64 * 16, &b.staging, 0, 16);
+        encoder.copy_buffer_to_buffer(&b.faults, 0, &b.staging, 16, 8);
+        self.gpu.queue.submit([encoder.finish()]);
+        let bytes = read_mapped(&self.gpu.device, &b.staging, 24)?;
+        let value: [f32; 4] = bytemuck::pod_read_unaligned(&bytes[..16]);
+        let faults: [u32; 2] = bytemuck::pod_read_unaligned(&bytes[16..24]);
+        Ok((value, faults))
+    }
+
+    fn write_params(&self) {
+        self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&self.params));
+    }
+
+    /// Iterates one solve (divergence-free or constant-density) to the CPU solver's stopping rule; returns the
+    /// iterations and the final mean residual (relative, as [`StepReport`]).
+    fn solve(&self, mut encoder: wgpu::CommandEncoder, divergence: bool, rho0: Real) -> Result<(u32, Real), String> {
+        let (dt, p) = (if divergence { self.params.fluid[3] } else { self.params.fluid[2] }, &self.dfsph);
+        let (eta, min_iter, max_iter) = if divergence {
+            (p.max_divergence_error as f64 * rho0 as f64 / dt as f64, 1, p.max_divergence_iterations)
+        } else {
+            (p.max_density_error as f64 * rho0 as f64, p.min_iterations, p.max_iterations)
+        };
+        let (warm, velocity_warm, velocity, residual) = if divergence {
+            ("warm_divergence", "velocity_warm_divergence", "velocity_divergence", "residual_divergence")
+        } else {
+            ("warm_density", "velocity_warm_density", "velocity_density", "residual_density")
+        };
+        let n = self.buffers.n.max(1) as f64;
+        self.particle_passes(&mut encoder, &[warm, velocity_warm, residual, "finish"]);
+        let mut error = self.submit_and_read(encoder)?.0[0] as f64 / n;
+        let mut iterations = 0;
+        while (error > eta || iterations < min_iter) && iterations < max_iter {
+            let mut encoder = self.encoder();
+            self.particle_passes(&mut encoder, &[velocity, residual, "finish"]);
+            error = self.submit_and_read(encoder)?.0[0] as f64 / n;
+            iterations += 1;
+        }
+        let scale = if divergence { dt as f64 } else { 1.0 } / rho0 as f64;
+        Ok((iterations, (error * scale) as Real))
+    }
+
+    fn step_on_device(&mut self, particles: &FluidParticles, env: &Environment) -> Result<StepReport, String> {
+        if let Some(warm) = self.pending.take() {
+            self.buffers.upload(&self.gpu.queue, &particles.positions, &particles.velocities, &warm);
+        }
+        let rho0 = env.fluid.rest_density;
+        if self.last_dt <= 0.0 {
+            self.last_dt = env.time_step.max_dt;
+        }
+        let xsph = if self.last_dt > 0.0 { self.dfsph.xsph / self.last_dt } else { 0.0 };
+        self.params.fluid = [self.mass, rho0, self.last_dt, self.last_dt];
+        self.params.viscous[0] = 10.0 * env.fluid.viscosity * self.viscosity_scale;
+        self.params.viscous[1] = 10.0 * self.dfsph.boundary_viscosity * self.viscosity_scale;
+        self.params.viscous[2] = xsph * self.mass;
+        self.params.gravity = env.gravity.extend(0.0).to_array();
+        self.write_params();
+        let mut encoder = self.encoder();
+        self.sort_passes(&mut encoder);
+        self.particle_passes(&mut encoder, &["densities"]);
+        let (divergence_iterations, final_divergence_error) = if self.dfsph.divergence_solve {
+            let solved = self.solve(encoder, true, rho0)?;
+            encoder = self.encoder();
+            solved
+        } else {
+            (0, 0.0)
+        };
+        self.particle_passes(&mut encoder, &["non_pressure", "finish"]);
+        let v_max = self.submit_and_read(encoder)?.0[1].sqrt();
+        let ts = env.time_step;
+        let dt = if v_max > 0.0 { ts.cfl_factor * 2.0 * self.particle_radius / v_max } else { ts.max_dt };
+        let dt = if dt.is_finite() { dt.clamp(ts.min_dt, ts.max_dt) } else { ts.min_dt };
+        self.params.fluid[2] = dt;
+        self.write_params();
+        let (pressure_iterations, final_density_error) = self.solve(self.encoder(), false, rho0)?;
+        let mut encoder = self.encoder();
+        encoder.clear_buffer(&self.buffers.faults, 0, None);
+        self.particle_passes(&mut encoder, &["advect", "finish"]);
+        let (stats, faults) = self.submit_and_read(encoder)?;
+        let fault = |f: u32| (f != 0).then(|| (u32::MAX - f) as usize);
+        let non_finite =
+            fault(faults[0]).map(|i| (i, "position")).or_else(|| fault(faults[1]).map(|i| (i, "velocity")));
+        let n = self.buffers.n;
+        self.last_scan = Some(ParticleScan::from_parts(non_finite, stats[1].sqrt(), (stats[0] as f64, stats[3]), 0, n));
+        self.last_dt = dt;
+        self.time += dt as f64;
+        Ok(StepReport {
+            dt,
+            pressure_iterations,
+            divergence_iterations,
+            final_density_error,
+            final_divergence_error,
+            wall_guard_hits: stats[2] as usize,
+            ..StepReport::default()
+        })
+    }
+
+    /// Copies `buffers` (their first `bytes` each) into one mapped buffer and returns their bytes.
+    fn read_buffers(&self, buffers: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>, String> {
+        let total: u64 = buffers.iter().map(|b| b.1).sum();
+        let staging = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("read back"),
+            size: total.max(16),
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.encoder();
+        let mut at = 0;
+        for &(b, bytes) in buffers {
+            encoder.copy_buffer_to_buffer(b, 0, &staging, at, bytes);
+            at += bytes;
+        }
+        self.gpu.queue.submit([encoder.finish()]);
+        let all = read_mapped(&self.gpu.device, &staging, total.max(16))?;
+        let mut at = 0;
+        Ok(buffers
+            .iter()
+            .map(|&(_, bytes)| {
+                let part = all[at as usize..(at + bytes) as usize].to_vec();
+                at += bytes;
+                part
+            })
+            .collect())
+    }
+
+    /// The particles on the device, in their current order.
+    fn download(&self) -> Result<FluidParticles, String> {
+        let b = &self.buffers;
+        let v4 = b.n as u64 * 16;
+        let parts = self.read_buffers(&[(&b.pos, v4), (&b.vel, v4), (&b.dens, v4), (&b.acc, v4)])?;
+        let vec4s = |k: usize| -> Vec<[f32; 4]> { bytemuck::pod_collect_to_vec(&parts[k]) };
+        let (x, v, d, a) = (vec4s(0), vec4s(1), vec4s(2), vec4s(3));
+        let xyz = |q: &[[f32; 4]]| q.iter().map(|e| Vec3::new(e[0], e[1], e[2])).collect();
+        Ok(FluidParticles {
+            positions: xyz(&x),
+            velocities: xyz(&v),
+            accelerations: xyz(&a),
+            densities: d.iter().map(|e| e[0]).collect(),
+            pressures: a.iter().map(|e| e[3]).collect(),
+            mass: self.mass,
+        })
+    }
+
+    /// The warm starts (κ̃ᵛ, κ̃) on the device.
+    fn download_warm(&self) -> Result<Vec<[f32; 2]>, String> {
+        let parts = self.read_buffers(&[(&self.buffers.warm, self.buffers.n as u64 * 8)])?;
+        Ok(bytemuck::pod_collect_to_vec(&parts[0]))
+    }
+
+    /// Each particle's fluid and boundary neighbour counts within h as the passes find them (after a sort of
+    /// the current particles into cells), in the device's order, with the positions in that order: for tests.
+    pub fn neighbor_counts(&mut self, particles: &FluidParticles) -> Result<(Vec<Vec3>, Vec<[u32; 2]>), String> {
+        if let Some(warm) = self.pending.take() {
+            self.buffers.upload(&self.gpu.queue, &particles.positions, &particles.velocities, &warm);
+        }
+        self.write_params();
+        let mut encoder = self.encoder();
+        self.sort_passes(&mut encoder);
+        self.particle_passes(&mut encoder, &["neighbor_counts"]);
+        self.gpu.queue.submit([encoder.finish()]);
+        let now = self.download()?;
+        let counts = now.accelerations.iter().map(|a| [a.x as u32, a.y as u32]).collect();
+        Ok((now.positions, counts))
+    }
+}
+
+impl Solver for GpuDfsph {
+    fn name(&self) -> &'static str {
+        "dfsph"
+    }
+
+    fn support_radius(&self) -> Real {
+        4.0 * self.particle_radius
+    }
+
+    fn lattice_kernel_sum(&self, _particle_radius: Real) -> Real {
+        self.lattice_sum
+    }
+
+    fn step(&mut self, particles: &mut FluidParticles, _neighbors: &FluidNeighbors, env: &Environment) -> StepReport {
+        match self.step_on_device(particles, env) {
+            Ok(report) => report,
+            Err(message) => {
+                self.fault = Some(format!("the GPU solver failed on {}: {message}", self.gpu.description));
+                StepReport::default()
+            }
+        }
+    }
+
+    fn uses_neighbor_lists(&self) -> bool {
+        false
+    }
+
+    fn take_fault(&mut self) -> Option<String> {
+        self.fault.take()
+    }
+
+    fn read_back(&self) -> Option<FluidParticles> {
+        if self.pending.is_some() {
+            return None;
+        }
+        self.download().ok()
+    }
+
+    fn resident_scan(&self) -> Option<ParticleScan> {
+        self.last_scan
+    }
+
+    fn boundary_positions(&self) -> Option<&[Vec3]> {
+        Some(&self.boundary_positions)
+    }
+
+    /// The CPU solver's layout (κ̃, κ̃ᵛ, [Δt_prev], clock, no bodies), so checkpoints move between devices.
+    fn save_state(&self) -> Vec<Vec<Real>> {
+        let warm = match &self.pending {
+            Some(w) => w.clone(),
+            None => self.download_warm().unwrap_or_else(|_| vec![[0.0; 2]; self.buffers.n]),
+        };
+        vec![
+            warm.iter().map(|w| w[1]).collect(),
+            warm.iter().map(|w| w[0]).collect(),
+            vec![self.last_dt],
+            clock_to_f32s(self.time).to_vec(),
+            Vec::new(),
+        ]
+    }
+
+    fn load_state(&mut self, state: Vec<Vec<Real>>, particles: usize) -> Result<(), String> {
+        let [kappa, kappa_v, last_dt, clock, bodies]: [Vec<Real>; 5] =
+            state.try_into().map_err(|s: Vec<Vec<Real>>| format!("dfsph expects 5 arrays, got {}", s.len()))?;
+        if particles != self.buffers.n {
+            return Err(format!("the GPU solver holds {} particles, the state {particles}", self.buffers.n));
+        }
+        let fits = |a: &[Real]| a.is_empty() || a.len() == particles;
+        if !fits(&kappa) || !fits(&kappa_v) || last_dt.len() != 1 || clock.len() != 3 || !bodies.is_empty() {
+            return Err("dfsph state arrays do not fit a GPU world (no rigid bodies)".into());
+        }
+        let at = |a: &[Real], i: usize| a.get(i).copied().unwrap_or(0.0);
+        self.pending = Some((0..particles).map(|i| [at(&kappa_v, i), at(&kappa, i)]).collect());
+        self.last_dt = last_dt[0];
+        self.time = f32s_to_clock([clock[0], clock[1], clock[2]]).ok_or("dfsph clock is not a valid time")?;
+        self.last_scan = None;
+        Ok(())
+    }
+}

@@ -1,0 +1,101 @@
+//! The GPU neighbour search against the brute-force oracle (pairs within h, exactly h included), on random
+//! particles and on a lattice whose spacing puts many pairs at exactly h.
+
+use meniscus_gpu::GpuDfsph;
+use meniscus_sph::boundary::BoundaryParticles;
+use meniscus_sph::kernels::CubicSpline;
+use meniscus_sph::particles::FluidParticles;
+use meniscus_sph::{Aabb, DfsphParams, Real, Vec3, WorldConfig};
+
+fn config(container: Aabb, r: Real) -> WorldConfig {
+    let mut c = meniscus_io::load_scene("dam_break").unwrap().world;
+    c.particle_radius = r;
+    c.container = container;
+    c.fluid_blocks = vec![Aabb::new(container.min, container.min + Vec3::splat(4.0 * r))];
+    c.solids.clear();
+    c
+}
+
+/// Brute-force counts: fluid pairs within h (self excluded) and boundary particles within h.
+fn brute_force(x: &[Vec3], boundary: &[Vec3], h: Real) -> Vec<[u32; 2]> {
+    let h2 = h * h;
+    x.iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let fluid = x.iter().enumerate().filter(|&(j, &q)| j != i && (p - q).length_squared() <= h2).count();
+            let walls = boundary.iter().filter(|&&q| (p - q).length_squared() <= h2).count();
+            [fluid as u32, walls as u32]
+        })
+        .collect()
+}
+
+fn gpu_counts(config: &WorldConfig, positions: Vec<Vec3>) -> (Vec<Vec3>, Vec<[u32; 2]>, Vec<Vec3>) {
+    let r = config.particle_radius;
+    let boundary = BoundaryParticles::build(
+        Some(&config.container),
+        &[],
+        &meniscus_sph::boundary::sampling::SamplingParams::for_radius(r),
+        &CubicSpline::new(4.0 * r),
+        1000.0,
+    );
+    let particles = FluidParticles::at_rest(positions, 1.0, 1000.0);
+    let gpu = meniscus_gpu::GpuDevice::new().expect("a GPU adapter (lavapipe in CI)");
+    let mut solver = GpuDfsph::new(gpu, config, DfsphParams::default(), &boundary, &particles, 1.0).unwrap();
+    let (x, counts) = solver.neighbor_counts(&particles).unwrap();
+    (x, counts, boundary.positions.clone())
+}
+
+/// A small deterministic generator (xorshift), so the test needs no crate.
+fn random_points(n: usize, container: &Aabb, seed: u64) -> Vec<Vec3> {
+    let mut s = seed;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 40) as Real / (1u64 << 24) as Real
+    };
+    let size = container.max - container.min;
+    (0..n).map(|_| container.min + Vec3::new(next(), next(), next()) * size).collect()
+}
+
+fn check(config: &WorldConfig, positions: Vec<Vec3>) {
+    let n = positions.len();
+    let (x, counts, boundary) = gpu_counts(config, positions.clone());
+    assert_eq!(x.len(), n, "no particle lost in the sort");
+    let mut sorted_in: Vec<[u32; 3]> = positions.iter().map(|p| p.to_array().map(f32::to_bits)).collect();
+    let mut sorted_out: Vec<[u32; 3]> = x.iter().map(|p| p.to_array().map(f32::to_bits)).collect();
+    sorted_in.sort_unstable();
+    sorted_out.sort_unstable();
+    assert_eq!(sorted_in, sorted_out, "the sort is a permutation");
+    let expected = brute_force(&x, &boundary, 4.0 * config.particle_radius);
+    let wrong = (0..n).filter(|&i| counts[i] != expected[i]).count();
+    let pairs: u64 = expected.iter().map(|c| c[0] as u64 + c[1] as u64).sum();
+    assert_eq!(wrong, 0, "{wrong} of {n} particles have other neighbour counts than brute force ({pairs} pairs)");
+    assert!(pairs > 10 * n as u64, "the test sets must be dense: {pairs} pairs");
+}
+
+#[test]
+fn random_particles_find_the_brute_force_neighbours() {
+    let container = Aabb::new(Vec3::new(-0.1, 0.0, 0.05), Vec3::new(0.3, 0.2, 0.25));
+    let c = config(container, 0.01);
+    check(&c, random_points(3000, &container, 0x9e37_79b9_7f4a_7c15));
+}
+
+#[test]
+fn a_lattice_with_pairs_at_exactly_h_finds_them() {
+    // Spacing h/2 in powers of two: pairs two spacings apart lie at exactly h, in exact arithmetic and in f32.
+    let r = 0.015_625;
+    let h = 4.0 * r;
+    let container = Aabb::new(Vec3::ZERO, Vec3::new(0.5, 0.375, 0.25));
+    let c = config(container, r);
+    let spacing = h / 2.0;
+    let mut x = Vec::new();
+    for i in 0..8 {
+        for j in 0..6 {
+            for k in 0..4 {
+                x.push(Vec3::new(i as Real, j as Real, k as Real) * spacing + Vec3::splat(0.03125));
+            }
+        }
+    }
+    check(&c, x);
+}
