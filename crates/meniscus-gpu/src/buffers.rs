@@ -27,7 +27,7 @@ pub(crate) struct DeviceBuffers {
     pub partials: wgpu::Buffer,
     pub cells: wgpu::Buffer,
     pub faults: wgpu::Buffer,
-    /// 16 bytes of a reduced value and 8 of the fault flags, for mapping.
+    /// 16 bytes of a reduced value and 16 of the fault flags, for mapping.
     pub staging: wgpu::Buffer,
     pub sort_group: wgpu::BindGroup,
     pub gather_group: wgpu::BindGroup,
@@ -95,9 +95,10 @@ impl DeviceBuffers {
             ["pos", "vel", "pos_alt", "vel_alt", "dens", "acc", "site"].map(|l| storage(device, l, n * VEC4, none));
         let [warm, warm_alt, key_rank] = ["warm", "warm_alt", "key_rank"].map(|l| storage(device, l, n * 8, none));
         let perm = storage(device, "perm", n * 4, none);
+        let nbrs = storage(device, "neighbours", n * 4 * crate::context::MAX_NEIGHBORS, none);
         let partials = storage(device, "partials", (sizes.partials + 1) * VEC4, none);
         let cells = storage(device, "cells", sizes.scan_len as u64 * 4, none);
-        let faults = storage(device, "faults", 8, none);
+        let faults = storage(device, "faults", 16, none);
         let b = sizes.boundary;
         let storage_init = wgpu::BufferUsages::STORAGE;
         let bpos = init(device, "boundary", bytemuck::cast_slice(&b.pos_psi), storage_init);
@@ -133,7 +134,7 @@ impl DeviceBuffers {
         let dfsph_group = group(
             device,
             &pipelines.dfsph.layout,
-            &[&params, &pos, &vel, &warm, &site, &dens, &acc, &partials, &cells, &bpos, &bframe, &bcells, &faults],
+            &[&params, &pos, &vel, &warm, &site, &dens, &acc, &partials, &cells, &bpos, &bframe, &bcells, &faults, &nbrs],
         );
         Self {
             n: sizes.particles,

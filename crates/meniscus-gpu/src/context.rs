@@ -3,10 +3,13 @@
 use crate::GpuError;
 
 /// Storage buffers the DFSPH passes bind at once (see `shaders/dfsph.wgsl`).
-pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 12;
+pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 13;
 
-/// Bytes per particle in the largest per-particle buffer (one `vec4<f32>`).
-const BYTES_PER_PARTICLE: u64 = 16;
+/// Fluid neighbours listed per particle (`MAX_NEIGHBORS` in `shaders/dfsph.wgsl`).
+pub(crate) const MAX_NEIGHBORS: u64 = 64;
+
+/// Bytes per particle in the largest per-particle buffer (the neighbour list, one u32 per neighbour).
+const BYTES_PER_PARTICLE: u64 = 4 * MAX_NEIGHBORS;
 
 /// A wgpu device for compute, created with every limit the adapter offers.
 #[derive(Debug)]
@@ -50,8 +53,8 @@ impl GpuDevice {
         Ok(Self { device, queue, description, limits })
     }
 
-    /// The most fluid particles this device holds: one per-particle buffer binding of `vec4<f32>` must fit
-    /// `max_storage_buffer_binding_size` and `max_buffer_size`.
+    /// The most fluid particles this device holds: the largest per-particle buffer binding (the neighbour list,
+    /// 256 bytes a particle) must fit `max_storage_buffer_binding_size` and `max_buffer_size`.
     pub fn particle_capacity(&self) -> u64 {
         self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size) / BYTES_PER_PARTICLE
     }
@@ -62,7 +65,7 @@ impl GpuDevice {
         if particles as u64 > capacity {
             return Err(GpuError::Limit {
                 adapter: self.description.clone(),
-                limit: "max_storage_buffer_binding_size (16 bytes per particle)",
+                limit: "max_storage_buffer_binding_size (256 bytes per particle)",
                 has: capacity,
                 needs: particles as u64,
             });

@@ -181,14 +181,14 @@ impl GpuDfsph {
     }
 
     /// Submits `encoder` with a copy of the reduced value (and the fault flags) and reads them back.
-    fn submit_and_read(&self, mut encoder: wgpu::CommandEncoder) -> Result<([f32; 4], [u32; 2]), String> {
+    fn submit_and_read(&self, mut encoder: wgpu::CommandEncoder) -> Result<([f32; 4], [u32; 4]), String> {
         let b = &self.buffers;
         encoder.copy_buffer_to_buffer(&b.partials, self.params.counts[3] as u64 * 16, &b.staging, 0, 16);
-        encoder.copy_buffer_to_buffer(&b.faults, 0, &b.staging, 16, 8);
+        encoder.copy_buffer_to_buffer(&b.faults, 0, &b.staging, 16, 16);
         self.gpu.queue.submit([encoder.finish()]);
-        let bytes = read_mapped(&self.gpu.device, &b.staging, 24)?;
+        let bytes = read_mapped(&self.gpu.device, &b.staging, 32)?;
         let value: [f32; 4] = bytemuck::pod_read_unaligned(&bytes[..16]);
-        let faults: [u32; 2] = bytemuck::pod_read_unaligned(&bytes[16..24]);
+        let faults: [u32; 4] = bytemuck::pod_read_unaligned(&bytes[16..32]);
         Ok((value, faults))
     }
 
@@ -240,6 +240,7 @@ impl GpuDfsph {
         self.params.gravity = env.gravity.extend(0.0).to_array();
         self.write_params();
         let mut encoder = self.encoder();
+        encoder.clear_buffer(&self.buffers.faults, 0, None);
         self.sort_passes(&mut encoder);
         self.particle_passes(&mut encoder, &["densities"]);
         let (divergence_iterations, final_divergence_error) = if self.dfsph.divergence_solve {
@@ -258,9 +259,16 @@ impl GpuDfsph {
         self.write_params();
         let (pressure_iterations, final_density_error) = self.solve(self.encoder(), false, rho0)?;
         let mut encoder = self.encoder();
-        encoder.clear_buffer(&self.buffers.faults, 0, None);
         self.particle_passes(&mut encoder, &["advect", "finish"]);
         let (stats, faults) = self.submit_and_read(encoder)?;
+        if faults[2] > 0 {
+            return Err(format!(
+                "a particle has {} fluid neighbours, more than the {} the GPU lists: the fluid is compressed to about \
+                 twice its rest density, so the run is unstable",
+                faults[2],
+                crate::context::MAX_NEIGHBORS
+            ));
+        }
         let fault = |f: u32| (f != 0).then(|| (u32::MAX - f) as usize);
         let non_finite =
             fault(faults[0]).map(|i| (i, "position")).or_else(|| fault(faults[1]).map(|i| (i, "velocity")));
@@ -331,19 +339,22 @@ impl GpuDfsph {
         Ok(bytemuck::pod_collect_to_vec(&parts[0]))
     }
 
-    /// Each particle's fluid and boundary neighbour counts within h as the passes find them (after a sort of
-    /// the current particles into cells), in the device's order, with the positions in that order: for tests.
-    pub fn neighbor_counts(&mut self, particles: &FluidParticles) -> Result<(Vec<Vec3>, Vec<[u32; 2]>), String> {
+    /// Each particle's fluid and boundary neighbours within h as the cell sweep finds them, its listed fluid
+    /// neighbours and how many of those lie within h (after a sort of the current particles into cells), in
+    /// the device's order, with the positions in that order: for tests.
+    pub fn neighbor_counts(&mut self, particles: &FluidParticles) -> Result<(Vec<Vec3>, Vec<[u32; 4]>), String> {
         if let Some(warm) = self.pending.take() {
             self.buffers.upload(&self.gpu.queue, &particles.positions, &particles.velocities, &warm);
         }
         self.write_params();
         let mut encoder = self.encoder();
         self.sort_passes(&mut encoder);
-        self.particle_passes(&mut encoder, &["neighbor_counts"]);
+        self.particle_passes(&mut encoder, &["densities", "neighbor_counts"]);
         self.gpu.queue.submit([encoder.finish()]);
         let now = self.download()?;
-        let counts = now.accelerations.iter().map(|a| [a.x as u32, a.y as u32]).collect();
+        let b = &self.buffers;
+        let raw: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&self.read_buffers(&[(&b.acc, b.n as u64 * 16)])?[0]);
+        let counts = raw.iter().map(|a| a.map(|c| c as u32)).collect();
         Ok((now.positions, counts))
     }
 }

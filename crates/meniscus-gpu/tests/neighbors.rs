@@ -29,7 +29,7 @@ fn brute_force(x: &[Vec3], boundary: &[Vec3], h: Real) -> Vec<[u32; 2]> {
         .collect()
 }
 
-fn gpu_counts(config: &WorldConfig, positions: Vec<Vec3>) -> (Vec<Vec3>, Vec<[u32; 2]>, Vec<Vec3>) {
+fn gpu_counts(config: &WorldConfig, positions: Vec<Vec3>) -> (Vec<Vec3>, Vec<[u32; 4]>, Vec<Vec3>) {
     let r = config.particle_radius;
     let boundary = BoundaryParticles::build(
         Some(&config.container),
@@ -68,7 +68,10 @@ fn check(config: &WorldConfig, positions: Vec<Vec3>) {
     sorted_out.sort_unstable();
     assert_eq!(sorted_in, sorted_out, "the sort is a permutation");
     let expected = brute_force(&x, &boundary, 4.0 * config.particle_radius);
-    let wrong = (0..n).filter(|&i| counts[i] != expected[i]).count();
+    let wrong = (0..n).filter(|&i| counts[i][..2] != expected[i]).count();
+    // The lists the solves iterate over hold exactly the swept neighbours.
+    let unlisted = (0..n).filter(|&i| counts[i][2] != expected[i][0] || counts[i][3] != expected[i][0]).count();
+    assert_eq!(unlisted, 0, "{unlisted} of {n} particles' neighbour lists differ from brute force");
     let pairs: u64 = expected.iter().map(|c| c[0] as u64 + c[1] as u64).sum();
     assert_eq!(wrong, 0, "{wrong} of {n} particles have other neighbour counts than brute force ({pairs} pairs)");
     assert!(pairs > 10 * n as u64, "the test sets must be dense: {pairs} pairs");
@@ -78,7 +81,8 @@ fn check(config: &WorldConfig, positions: Vec<Vec3>) {
 fn random_particles_find_the_brute_force_neighbours() {
     let container = Aabb::new(Vec3::new(-0.1, 0.0, 0.05), Vec3::new(0.3, 0.2, 0.25));
     let c = config(container, 0.01);
-    check(&c, random_points(3000, &container, 0x9e37_79b9_7f4a_7c15));
+    // About 34 neighbours each on average (the rest lattice has 32), under the 64 the lists hold.
+    check(&c, random_points(2000, &container, 0x9e37_79b9_7f4a_7c15));
 }
 
 #[test]

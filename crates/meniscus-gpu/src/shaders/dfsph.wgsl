@@ -1,6 +1,7 @@
 // The passes of one DFSPH step (Bender & Koschier 2015/2017, as `meniscus-sph`'s `dfsph_bender2017.rs`, whose
-// doc comments give the equations) over cell-sorted particles, with Akinci 2012 boundary particles. Pairs are
-// found by sweeping the 9 rows of 3 consecutive cells around each particle; nothing per pair is stored.
+// doc comments give the equations) over cell-sorted particles, with Akinci 2012 boundary particles. The density
+// pass finds the pairs by sweeping the 9 rows of 3 consecutive cells around each particle and lists the fluid
+// neighbours for the rest of the step (the iterations then test no candidates); boundary sums come from cells.
 // Reductions: a fixed tree per workgroup into `partials`, then `finish` in one workgroup in fixed order, so
 // every result is the same from run to run.
 
@@ -11,7 +12,7 @@
 @group(0) @binding(3) var<storage, read_write> warm: array<vec2f>;
 // Σᵦ ψᵦ ∇Wᵢᵦ (xyz, kg/m⁴) and the DFSPH factor αᵢ (w).
 @group(0) @binding(4) var<storage, read_write> site: array<vec4f>;
-// ρᵢ (kg/m³), neighbour count, unused, the current stiffness κ̃ᵢ (m⁵/(kg s²)) the velocity passes read.
+// ρᵢ (kg/m³), fluid + boundary neighbour count, listed fluid neighbours, the current stiffness κ̃ᵢ (m⁵/(kg s²)) the velocity passes read.
 @group(0) @binding(5) var<storage, read_write> dens: array<vec4f>;
 // Non-pressure acceleration (xyz, m/s²) and the pressure (w, Pa) accumulated over both solves.
 @group(0) @binding(6) var<storage, read_write> acc: array<vec4f>;
@@ -22,8 +23,14 @@
 @group(0) @binding(9) var<storage, read> bpos: array<vec4f>;
 @group(0) @binding(10) var<storage, read> bframe: array<vec4f>;
 @group(0) @binding(11) var<storage, read> bcells: array<u32>;
-// First non-finite position and velocity as u32::MAX − index (0: none), by atomicMax.
-@group(0) @binding(12) var<storage, read_write> faults: array<atomic<u32>, 2>;
+// First non-finite position and velocity as u32::MAX − index (0: none), by atomicMax; the largest fluid
+// neighbour count when some particle has more than MAX_NEIGHBORS (0: none).
+@group(0) @binding(12) var<storage, read_write> faults: array<atomic<u32>, 4>;
+// Each particle's fluid neighbours within h, found by the density pass for the whole step: neighbour k of
+// particle i at k · n + i (consecutive particles read consecutive words).
+@group(0) @binding(13) var<storage, read_write> nbrs: array<u32>;
+
+const MAX_NEIGHBORS: u32 = 64u;
 
 var<workgroup> red: array<vec4f, WG>;
 
@@ -81,6 +88,7 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
     var grad_sq = 0.0;
     var bgrad = vec3f(0.0);
     var count = 0u;
+    var fluid = 0u;
     for (var r = 0u; r < 9u; r++) {
         let first = row_first_cell(c, r);
         for (var j = cells[first]; j < cells[first + 3u]; j++) {
@@ -92,7 +100,10 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
                 rho += m * kernel_w(len * p.kernel.y);
                 grad_sum += g;
                 grad_sq += dot(g, g);
-                count++;
+                if fluid < MAX_NEIGHBORS {
+                    nbrs[fluid * p.dims_n.w + i] = j;
+                }
+                fluid++;
             }
         }
         for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
@@ -113,28 +124,25 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
     if denom > 1.0e-9 * max(grad_sq, 1.17549435e-38) {
         alpha = 1.0 / denom;
     }
+    if fluid > MAX_NEIGHBORS {
+        atomicMax(&faults[2], fluid);
+    }
     site[i] = vec4f(bgrad, alpha);
-    dens[i] = vec4f(rho, f32(count), 0.0, 0.0);
+    dens[i] = vec4f(rho, f32(count + fluid), f32(min(fluid, MAX_NEIGHBORS)), 0.0);
     acc[i].w = 0.0;
 }
 
 // Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + vᵢ·Σᵦ ψᵦ∇Wᵢᵦ (static boundary particles do not move).
 fn density_rate(i: u32) -> f32 {
     let m = p.fluid.x;
-    let h2 = p.kernel.x * p.kernel.x;
     let xi = pos[i].xyz;
     let vi = vel[i].xyz;
-    let c = cell_of(xi);
     var rate = dot(vi, site[i].xyz);
-    for (var r = 0u; r < 9u; r++) {
-        let first = row_first_cell(c, r);
-        for (var j = cells[first]; j < cells[first + 3u]; j++) {
-            let d = xi - pos[j].xyz;
-            let r2 = dot(d, d);
-            if r2 <= h2 && j != i {
-                rate += m * dot(vi - vel[j].xyz, kernel_grad(d, sqrt(r2)));
-            }
-        }
+    let listed = u32(dens[i].z);
+    for (var k = 0u; k < listed; k++) {
+        let j = nbrs[k * p.dims_n.w + i];
+        let d = xi - pos[j].xyz;
+        rate += m * dot(vi - vel[j].xyz, kernel_grad(d, length(d)));
     }
     return rate;
 }
@@ -171,20 +179,14 @@ fn residual_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_
 // vᵢ −= Δt (κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ + Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ); the pressure gains κ̃ᵢ ρᵢ². Returns κ̃ᵢ.
 fn velocity_update(i: u32, dt: f32) -> f32 {
     let m = p.fluid.x;
-    let h2 = p.kernel.x * p.kernel.x;
     let xi = pos[i].xyz;
     let ki = dens[i].w;
-    let c = cell_of(xi);
     var a = ki * site[i].xyz;
-    for (var r = 0u; r < 9u; r++) {
-        let first = row_first_cell(c, r);
-        for (var j = cells[first]; j < cells[first + 3u]; j++) {
-            let d = xi - pos[j].xyz;
-            let r2 = dot(d, d);
-            if r2 <= h2 && j != i {
-                a += (m * (ki + dens[j].w)) * kernel_grad(d, sqrt(r2));
-            }
-        }
+    let listed = u32(dens[i].z);
+    for (var k = 0u; k < listed; k++) {
+        let j = nbrs[k * p.dims_n.w + i];
+        let d = xi - pos[j].xyz;
+        a += (m * (ki + dens[j].w)) * kernel_grad(d, length(d));
     }
     vel[i] = vec4f(vel[i].xyz - dt * a, 0.0);
     let rho = dens[i].x;
@@ -280,19 +282,16 @@ fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
         let c = cell_of(xi);
         var a = p.gravity.xyz;
         if visc > 0.0 || xsph > 0.0 {
-            for (var r = 0u; r < 9u; r++) {
-                let first = row_first_cell(c, r);
-                for (var j = cells[first]; j < cells[first + 3u]; j++) {
-                    let d = xi - pos[j].xyz;
-                    let r2 = dot(d, d);
-                    if r2 <= h2 && j != i {
-                        let len = sqrt(r2);
-                        let vij = vi - vel[j].xyz;
-                        let rho_j = dens[j].x;
-                        a += (dot(vij, d) * visc / (rho_j * (r2 + eps))) * (m * kernel_grad(d, len));
-                        a -= (kernel_w(len * p.kernel.y) * xsph / rho_j) * vij;
-                    }
-                }
+            let listed = u32(dens[i].z);
+            for (var k = 0u; k < listed; k++) {
+                let j = nbrs[k * p.dims_n.w + i];
+                let d = xi - pos[j].xyz;
+                let r2 = dot(d, d);
+                let len = sqrt(r2);
+                let vij = vi - vel[j].xyz;
+                let rho_j = dens[j].x;
+                a += (dot(vij, d) * visc / (rho_j * (r2 + eps))) * (m * kernel_grad(d, len));
+                a -= (kernel_w(len * p.kernel.y) * xsph / rho_j) * vij;
             }
         }
         if bvisc > 0.0 {
@@ -360,7 +359,8 @@ fn advect(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: 
     reduce_workgroup(t, wgi, stats);
 }
 
-// For the tests: each particle's fluid (x) and boundary (y) neighbours within h, found as the passes find them.
+// For the tests (after `densities`): each particle's fluid (x) and boundary (y) neighbours within h by the cell
+// sweep, its listed fluid neighbours (z) and how many of those lie within h (w).
 @compute @workgroup_size(128)
 fn neighbor_counts(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
     let i = flat_workgroup(wg) * WG + t;
@@ -383,5 +383,12 @@ fn neighbor_counts(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_i
             boundary += select(0u, 1u, dot(d, d) <= h2);
         }
     }
-    acc[i] = vec4f(f32(fluid), f32(boundary), 0.0, 0.0);
+    let listed = u32(dens[i].z);
+    var within = 0u;
+    for (var k = 0u; k < listed; k++) {
+        let j = nbrs[k * p.dims_n.w + i];
+        let d = xi - pos[j].xyz;
+        within += select(0u, 1u, dot(d, d) <= h2 && j != i);
+    }
+    acc[i] = vec4f(f32(fluid), f32(boundary), f32(listed), f32(within));
 }
