@@ -1,6 +1,8 @@
 //! Shared helpers of the validation tests: scenes, reference data, PNG plots under `target/validation/`.
 #![allow(dead_code)]
 
+pub mod hydrostatic;
+
 use meniscus_sph::{
     Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, WorldConfig,
 };
