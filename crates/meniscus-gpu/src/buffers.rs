@@ -134,7 +134,10 @@ impl DeviceBuffers {
         let dfsph_group = group(
             device,
             &pipelines.dfsph.layout,
-            &[&params, &pos, &vel, &warm, &site, &dens, &acc, &partials, &cells, &bpos, &bframe, &bcells, &faults, &nbrs],
+            &[
+                &params, &pos, &vel, &warm, &site, &dens, &acc, &partials, &cells, &bpos, &bframe, &bcells, &faults,
+                &nbrs,
+            ],
         );
         Self {
             n: sizes.particles,

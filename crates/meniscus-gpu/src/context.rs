@@ -1,6 +1,7 @@
 //! The adapter and device the solver runs on, with the adapter's real limits.
 
 use crate::GpuError;
+use std::sync::{Arc, Mutex};
 
 /// Storage buffers the DFSPH passes bind at once (see `shaders/dfsph.wgsl`).
 pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 13;
@@ -22,6 +23,9 @@ pub struct GpuDevice {
     pub description: String,
     /// The limits the device was created with (the adapter's own).
     pub limits: wgpu::Limits,
+    /// The first error the device raised outside any call that returns one (validation, out of memory, device
+    /// lost), kept for the solver to report instead of the default handler's panic.
+    errors: Arc<Mutex<Option<String>>>,
 }
 
 impl GpuDevice {
@@ -50,7 +54,25 @@ impl GpuDevice {
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
-        Ok(Self { device, queue, description, limits })
+        let errors = Arc::new(Mutex::new(None));
+        let keep = |errors: &Arc<Mutex<Option<String>>>| {
+            let errors = Arc::clone(errors);
+            move |message: String| {
+                if let Ok(mut e) = errors.lock() {
+                    e.get_or_insert(message);
+                }
+            }
+        };
+        let on_error = keep(&errors);
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| on_error(e.to_string())));
+        let on_lost = keep(&errors);
+        device.set_device_lost_callback(move |reason, message| on_lost(format!("device lost ({reason:?}): {message}")));
+        Ok(Self { device, queue, description, limits, errors })
+    }
+
+    /// The error the device raised since the last call, if any (see the field).
+    pub(crate) fn take_error(&self) -> Option<String> {
+        self.errors.lock().ok().and_then(|mut e| e.take())
     }
 
     /// The most fluid particles this device holds: the largest per-particle buffer binding (the neighbour list,

@@ -104,13 +104,13 @@ pub fn check_supported(config: &WorldConfig) -> Result<(), GpuError> {
 }
 
 /// Replaces the CPU solver of `world` (built, not yet stepped) by [`GpuDfsph`] on the default adapter and
-/// returns the adapter's "name (backend)".
+/// returns "name (backend), room for N particles" of the adapter.
 pub fn attach(world: &mut World) -> Result<String, GpuError> {
     let config = world.config().clone();
     check_supported(&config)?;
     let SolverConfig::Dfsph(params) = config.solver else { unreachable!("checked above") };
     let gpu = GpuDevice::new()?;
-    let description = gpu.description.clone();
+    let description = format!("{}, room for {} particles", gpu.description, gpu.particle_capacity());
     world.replace_solver(GpuError::AlreadyStepped, |old, particles, _env| {
         let boundary = old.static_boundary().ok_or_else(|| unsupported("solver.method", "only \"dfsph\" runs"))?;
         let lattice_sum = old.lattice_kernel_sum(config.particle_radius);

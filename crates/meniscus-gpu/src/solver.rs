@@ -189,6 +189,9 @@ impl GpuDfsph {
         let bytes = read_mapped(&self.gpu.device, &b.staging, 32)?;
         let value: [f32; 4] = bytemuck::pod_read_unaligned(&bytes[..16]);
         let faults: [u32; 4] = bytemuck::pod_read_unaligned(&bytes[16..32]);
+        if let Some(e) = self.gpu.take_error() {
+            return Err(e);
+        }
         Ok((value, faults))
     }
 

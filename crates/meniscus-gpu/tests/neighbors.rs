@@ -1,5 +1,6 @@
 //! The GPU neighbour search against the brute-force oracle (pairs within h, exactly h included), on random
 //! particles and on a lattice whose spacing puts many pairs at exactly h.
+//! These tests FAIL when no adapter is found, unless `MENISCUS_SKIP_GPU_TESTS=1` is set.
 
 use meniscus_gpu::GpuDfsph;
 use meniscus_sph::boundary::BoundaryParticles;
@@ -59,6 +60,10 @@ fn random_points(n: usize, container: &Aabb, seed: u64) -> Vec<Vec3> {
 }
 
 fn check(config: &WorldConfig, positions: Vec<Vec3>) {
+    if std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
+        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
+        return;
+    }
     let n = positions.len();
     let (x, counts, boundary) = gpu_counts(config, positions.clone());
     assert_eq!(x.len(), n, "no particle lost in the sort");

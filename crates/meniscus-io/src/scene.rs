@@ -467,6 +467,19 @@ pub use probes::SceneProbes;
 #[cfg(test)]
 mod tests;
 
+/// `text` (a TOML scene) with `simulation.device` set to `device` ("cpu" or "gpu"), for a command-line override
+/// that checkpoints keep. Fails on text that is not TOML.
+pub fn with_device(text: &str, device: &str) -> Result<String, String> {
+    if !matches!(device, "cpu" | "gpu") {
+        return Err(format!("unknown device '{device}': expected cpu or gpu"));
+    }
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let simulation = table.entry("simulation").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(simulation) = simulation.as_table_mut() else { return Err("simulation is not a table".into()) };
+    simulation.insert("device".into(), toml::Value::String(device.into()));
+    toml::to_string(&table).map_err(|e| e.to_string())
+}
+
 /// `text` (a TOML scene) with `solver.method` set to `method` (one of `SolverConfig::METHODS`), for a command-line
 /// override that checkpoints keep. The grid solver's `[solver.flip]` table is dropped when `method` is an SPH
 /// one; the SPH tables stay (a method ignores the others'). Fails on text that is not TOML.

@@ -138,6 +138,10 @@ impl Probes {
     /// non-empty names; DFSPH for force probes) and starts tracking the static solids' forces.
     pub fn new(set: ProbeSet, world: &mut World) -> Result<Self, ConfigError> {
         let config = world.config().clone();
+        if config.device == crate::ComputeDevice::Gpu && !set.columns().is_empty() {
+            // They read the particles after every step; the GPU solver keeps them on the device.
+            return Err(invalid("probes", "on the GPU", "simulation.device = \"cpu\" (--device cpu) for probes"));
+        }
         let container = config.container;
         let h = 4.0 * config.particle_radius;
         let mut names = std::collections::HashSet::new();

@@ -27,13 +27,19 @@ use meniscus_sph::{BoundaryModel, VolumeMapParams};
 
 #[test]
 fn hydrostatic_pressure_matches_rho_g_depth() {
-    hydrostatic_tank(BoundaryModel::Particles, "hydrostatic_dfsph.png", |_| {});
+    let d0 = hydrostatic_tank(BoundaryModel::Particles, "hydrostatic_dfsph.png", (0.2, 0.2), |_| {});
+    assert!(d0.abs() < 1.0, "pressure zero {d0} r off the surface");
 }
 
 /// The same tank with its walls as one volume map (Bender et al. 2019) instead of boundary particles, held to
 /// the same bounds.
 #[test]
 fn hydrostatic_pressure_matches_rho_g_depth_with_volume_maps() {
-    hydrostatic_tank(BoundaryModel::VolumeMaps(VolumeMapParams::default()), "hydrostatic_dfsph_volume_map.png", |_| {});
+    let d0 = hydrostatic_tank(
+        BoundaryModel::VolumeMaps(VolumeMapParams::default()),
+        "hydrostatic_dfsph_volume_map.png",
+        (0.2, 0.2),
+        |_| {},
+    );
+    assert!(d0.abs() < 1.0, "pressure zero {d0} r off the surface");
 }
-

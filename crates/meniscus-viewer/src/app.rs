@@ -154,6 +154,7 @@ impl App {
             speed: 1.0,
             viscosity: config.fluid.viscosity,
             solver: None,
+            device: config.device,
             settings,
             fixed_range: (0.0, 2.0),
             auto_range: true,
@@ -201,6 +202,7 @@ impl App {
         if let Some(solver) = self.panel.solver.and_then(meniscus_sph::SolverConfig::with_defaults) {
             config.solver = solver;
         }
+        config.device = self.panel.device;
         config
     }
 
@@ -212,6 +214,7 @@ impl App {
                     self.markers = meniscus_render::probe_markers(&self.scenes.load_probes(&name), &config.container);
                     self.panel.viscosity = config.fluid.viscosity;
                     self.panel.solver = None;
+                    self.panel.device = config.device;
                     self.sim.send(SimCommand::Reset(Box::new(config.clone())));
                     self.base_config = config;
                     self.panel.scene = name;
@@ -242,6 +245,10 @@ impl App {
             UiAction::Step => {
                 self.panel.playing = false;
                 self.sim.send(SimCommand::Step);
+            }
+            UiAction::Device(device) => {
+                self.panel.device = device;
+                self.sim.send(SimCommand::SetDevice(device));
             }
             UiAction::Viscosity(nu) => self.sim.send(SimCommand::SetViscosity(nu)),
             UiAction::Speed(s) => self.sim.send(SimCommand::SetSpeed(s)),

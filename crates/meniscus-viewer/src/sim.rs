@@ -2,7 +2,7 @@
 //! bounded channel so the UI thread never waits for the solver.
 
 use crate::SurfaceHook;
-use meniscus_sph::{Frame, StepStats, TriangleMesh, Vec3, World, WorldConfig};
+use meniscus_sph::{ComputeDevice, Frame, StepStats, TriangleMesh, Vec3, World, WorldConfig};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, SyncSender, TryRecvError, TrySendError};
 use std::thread::JoinHandle;
@@ -19,6 +19,9 @@ pub enum SimCommand {
     Step,
     /// Rebuild the world from this configuration (scene change or restart-worthy parameter change).
     Reset(Box<WorldConfig>),
+    /// Move the running world to this device, keeping its state (the step counter, time, particles and warm
+    /// starts carry over; a failure keeps the world where it was and reports why).
+    SetDevice(ComputeDevice),
     /// Change the kinematic viscosity (m²/s) of the running world.
     SetViscosity(f32),
     /// Target simulated seconds per wall-clock second (the solver runs flat out if it cannot keep up).
@@ -48,6 +51,8 @@ pub struct SimUpdate {
     pub solid_meshes: Arc<Vec<TriangleMesh>>,
     /// Set when the world could not be built or a step failed (the thread then pauses).
     pub error: Option<String>,
+    /// Where the solver runs: "CPU" or the GPU adapter's name.
+    pub device: String,
 }
 
 /// Handle to the simulation thread.
@@ -110,6 +115,7 @@ struct SimLoop {
     surface_hook: Option<SurfaceHook>,
     surface_on: bool,
     solid_meshes: Arc<Vec<TriangleMesh>>,
+    device: String,
 }
 
 impl SimLoop {
@@ -128,6 +134,7 @@ impl SimLoop {
             surface_hook,
             surface_on: false,
             solid_meshes: Arc::default(),
+            device: "CPU".into(),
         };
         s.reset(config);
         s
@@ -135,10 +142,17 @@ impl SimLoop {
 
     fn reset(&mut self, config: WorldConfig) {
         match World::new(config) {
-            Ok(w) => {
+            Ok(mut w) => {
+                self.device = "CPU".into();
+                self.error = None;
+                if w.config().device == ComputeDevice::Gpu {
+                    match meniscus_gpu::attach(&mut w) {
+                        Ok(adapter) => self.device = format!("GPU: {adapter}"),
+                        Err(e) => self.error = Some(format!("{e} (running on the CPU)")),
+                    }
+                }
                 self.solid_meshes = Arc::new(w.initial_solid_meshes());
                 self.world = Some(w);
-                self.error = None;
             }
             Err(e) => {
                 self.solid_meshes = Arc::default();
@@ -200,6 +214,7 @@ impl SimLoop {
                     self.error = Some(e.to_string());
                 }
             }
+            SimCommand::SetDevice(device) => self.move_to(device),
             SimCommand::SetSpeed(s) => {
                 self.speed = s.max(1e-3);
                 self.anchor();
@@ -208,6 +223,29 @@ impl SimLoop {
             SimCommand::Quit => {}
         }
         self.dirty = true;
+    }
+
+    /// Rebuilds the world on `device` and continues it from the current state.
+    fn move_to(&mut self, device: ComputeDevice) {
+        let Some(old) = &self.world else { return };
+        let config = WorldConfig { device, ..old.config().clone() };
+        let moved = World::new(config).map_err(|e| e.to_string()).and_then(|mut w| {
+            let adapter = match device {
+                ComputeDevice::Gpu => format!("GPU: {}", meniscus_gpu::attach(&mut w).map_err(|e| e.to_string())?),
+                ComputeDevice::Cpu => "CPU".to_string(),
+            };
+            w.restore_state(old.state()).map_err(|e| e.to_string())?;
+            Ok((w, adapter))
+        });
+        match moved {
+            Ok((w, adapter)) => {
+                self.world = Some(w);
+                self.device = adapter;
+                self.error = None;
+            }
+            Err(e) => self.error = Some(format!("cannot move to the {}: {e}", device.name())),
+        }
+        self.anchor();
     }
 
     fn step(&mut self) {
@@ -245,6 +283,7 @@ impl SimLoop {
             surface,
             solid_meshes: Arc::clone(&self.solid_meshes),
             error: self.error.clone(),
+            device: self.device.clone(),
         };
         match self.tx.try_send(update) {
             Ok(()) => {
@@ -356,6 +395,28 @@ mod tests {
         sim.send(SimCommand::Step);
         let reset = wait_for(&sim, |u| u.frame.step == 1 && !Arc::ptr_eq(&u.solid_meshes, &first.solid_meshes));
         assert_eq!(reset.solid_meshes.len(), 2);
+    }
+
+    #[test]
+    fn the_running_world_moves_to_the_gpu_and_back_keeping_its_state() {
+        let sim = SimThread::spawn(small_config(), false, None);
+        sim.send(SimCommand::Step);
+        sim.send(SimCommand::Step);
+        let cpu = wait_for(&sim, |u| u.frame.step == 2);
+        assert_eq!(cpu.device, "CPU");
+        sim.send(SimCommand::SetDevice(ComputeDevice::Gpu));
+        let moved = wait_for(&sim, |u| u.device.starts_with("GPU") || u.error.is_some());
+        assert!(moved.error.is_none(), "{:?}", moved.error);
+        assert_eq!((moved.frame.step, moved.frame.time), (2, cpu.frame.time), "the state carries over");
+        sim.send(SimCommand::Step);
+        let stepped = wait_for(&sim, |u| u.frame.step == 3);
+        assert!(stepped.device.starts_with("GPU") && stepped.error.is_none(), "{:?}", stepped.error);
+        assert_eq!(stepped.frame.len(), cpu.frame.len());
+        sim.send(SimCommand::SetDevice(ComputeDevice::Cpu));
+        sim.send(SimCommand::Step);
+        let back = wait_for(&sim, |u| u.frame.step == 4);
+        assert_eq!(back.device, "CPU");
+        assert!(back.error.is_none(), "{:?}", back.error);
     }
 
     #[test]

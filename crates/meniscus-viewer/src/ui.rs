@@ -18,6 +18,8 @@ pub(crate) enum UiAction {
     Viscosity(f32),
     /// Restart the scene with this solver method (`None`: the scene's own).
     Solver(Option<&'static str>),
+    /// Move the running simulation to this device.
+    Device(meniscus_sph::ComputeDevice),
     /// New simulation speed (× real time).
     Speed(f32),
     /// Save a screenshot.
@@ -39,6 +41,8 @@ pub(crate) struct PanelState {
     pub(crate) viscosity: f32,
     /// The solver method chosen in the panel (`None`: the scene's own).
     pub(crate) solver: Option<&'static str>,
+    /// Where the solver runs (the scene's `simulation.device` until changed here).
+    pub(crate) device: meniscus_sph::ComputeDevice,
     pub(crate) settings: RenderSettings,
     pub(crate) fixed_range: (f32, f32),
     pub(crate) auto_range: bool,
@@ -119,6 +123,13 @@ fn simulation_section(ui: &mut egui::Ui, s: &mut PanelState, actions: &mut Vec<U
             }
         }
     });
+    egui::ComboBox::from_label("device").selected_text(s.device.name()).show_ui(ui, |ui| {
+        for device in [meniscus_sph::ComputeDevice::Cpu, meniscus_sph::ComputeDevice::Gpu] {
+            if ui.selectable_label(s.device == device, device.name()).clicked() && s.device != device {
+                actions.push(UiAction::Device(device));
+            }
+        }
+    });
     let visc = ui.add(egui::Slider::new(&mut s.viscosity, 1e-6..=1e-2).logarithmic(true).text("viscosity ν (m²/s)"));
     if visc.changed() {
         actions.push(UiAction::Viscosity(s.viscosity));
@@ -189,6 +200,7 @@ fn stats_section(ui: &mut egui::Ui, s: &PanelState, latest: Option<&SimUpdate>) 
         row("FPS", format!("{:.1}", s.fps));
         if let Some(u) = latest {
             row("steps/s", format!("{:.0}", u.steps_per_second));
+            row("solver on", u.device.clone());
             row("particles", format!("{}", u.frame.len()));
             if !u.solid_meshes.is_empty() {
                 row("solids", format!("{} ({} moving)", u.solid_meshes.len(), u.frame.solids.len()));

@@ -225,3 +225,29 @@ fn check_prints_the_emitters_and_outflows_and_run_reports_the_totals() {
     let plain = meniscus(&["run", &scene, "--out", out.to_str().unwrap(), "-q", "--until", "0.02"]);
     assert!(!String::from_utf8_lossy(&plain.stdout).contains("emitted"));
 }
+
+#[test]
+fn device_gpu_runs_a_scene_and_refuses_what_it_cannot_run() {
+    if common::skip("GPU", "device_gpu_runs_a_scene_and_refuses_what_it_cannot_run") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "tiny.toml", TINY_SCENE);
+    let out = dir.path().join("out");
+    let o = meniscus(&["run", &scene, "--out", out.to_str().unwrap(), "--until", "0.04", "--device", "gpu", "-q"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("GPU: ") && stderr.contains("room for"), "names the adapter: {stderr}");
+    assert!(out.join("tiny/particles_00002.vtu").is_file(), "frames at 0, 0.02 and 0.04 s");
+    // The scene key comes in the text a checkpoint keeps; a grid solver is refused with its key and the fix.
+    let flip = write_scene(dir.path(), "flip.toml", &format!("{TINY_SCENE}[solver]\nmethod = \"flip\"\n"));
+    let o = meniscus(&["run", &flip, "--out", dir.path().join("f").to_str().unwrap(), "--device", "gpu", "-q"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("solver.method") && stderr.contains("--device cpu"), "{stderr}");
+    let device = write_scene(dir.path(), "bad.toml", &TINY_SCENE.replace("end_time", "device = \"tpu\"\nend_time"));
+    let o = meniscus(&["check", &device]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("bad.toml:") && stderr.contains("device"), "{stderr}");
+}

@@ -23,11 +23,19 @@ fn interpolated_pressure(q: Vec3, p: &FluidParticles, grid: &UniformGrid, kernel
     (den > 0.0).then(|| num / den)
 }
 
-/// The tank of the module doc with the static boundary as `model`; `prepare` may swap the world's solver (the GPU
-/// tests put theirs in) before the first step.
-pub fn hydrostatic_tank(model: BoundaryModel, png: &str, prepare: impl FnOnce(&mut World)) {
+/// The tank of the module doc with the static boundary as `model` and a floor of `footprint` = (width x, thickness
+/// z) (m; the CPU tests use 0.2 × 0.2); `prepare` may swap the world's solver (the GPU tests put theirs in) before
+/// the first step. Asserts every bound of the module doc but the one on d₀, and returns d₀ / r: where the
+/// pressure vanishes depends on the footprint (the gaps along the walls lower the volume-equivalent surface
+/// by more on a smaller floor), so the caller bounds it.
+pub fn hydrostatic_tank(
+    model: BoundaryModel,
+    png: &str,
+    footprint: (Real, Real),
+    prepare: impl FnOnce(&mut World),
+) -> f64 {
     let r: Real = 0.005;
-    let (w, depth, height, thick) = (0.2, 0.2, 0.3, 0.2);
+    let ((w, thick), depth, height) = (footprint, 0.2, 0.3);
     let container = Aabb::new(Vec3::ZERO, Vec3::new(w, height, thick));
     let block = Aabb::new(Vec3::ZERO, Vec3::new(w, depth, thick));
     let mut config = dfsph_config(r, container, vec![block]);
@@ -153,9 +161,9 @@ pub fn hydrostatic_tank(model: BoundaryModel, png: &str, prepare: impl FnOnce(&m
     assert!(used.len() >= 8, "only {} probe levels away from surface and floor", used.len());
     assert!(worst < 0.01, "probe pressure error {worst}");
     assert!((slope - 1.0).abs() < 0.01, "slope {slope}");
-    assert!(d0.abs() < r as f64, "pressure zero {d0} m off the surface");
     assert!(max_error < 2.0 * tolerance, "compression {max_error}");
     assert!(report.final_density_error <= tolerance);
     assert!((max_speed as f64) < 0.05 * fall_speed, "max speed {max_speed}");
     assert!(mean_speed < 0.005 * fall_speed, "mean speed {mean_speed}");
+    d0 / r as f64
 }

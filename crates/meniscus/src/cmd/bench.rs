@@ -32,6 +32,9 @@ pub struct BenchArgs {
     /// Instead of timing steps, simulate this many seconds and report the wall time per simulated second.
     #[arg(long, value_name = "SECONDS")]
     pub until: Option<f32>,
+    /// Where the solver runs, instead of the scene's `simulation.device`.
+    #[arg(long, value_enum)]
+    pub device: Option<super::DeviceArg>,
 }
 
 /// `--boundary` of `meniscus bench`.
@@ -45,14 +48,15 @@ pub enum BoundaryArg {
 
 /// Runs the benchmark and prints one line per measurement.
 pub fn run(args: &BenchArgs) -> CommandResult {
-    let mut scene = load_scene_source(&args.scene, args.solver.map(SolverArg::name)).map_err(input_error)?.scene;
+    let (solver, device) = (args.solver.map(SolverArg::name), args.device.map(super::DeviceArg::name));
+    let mut scene = load_scene_source(&args.scene, solver, device).map_err(input_error)?.scene;
     if let (Some(b), meniscus_sph::SolverConfig::Dfsph(p)) = (args.boundary, &mut scene.world.solver) {
         p.boundary = match b {
             BoundaryArg::Particles => meniscus_sph::BoundaryModel::Particles,
             BoundaryArg::VolumeMap => meniscus_sph::BoundaryModel::VolumeMaps(Default::default()),
         };
     }
-    let mut probe = scene.world.clone();
+    let mut probe = meniscus_sph::WorldConfig { device: meniscus_sph::ComputeDevice::Cpu, ..scene.world.clone() };
     if let meniscus_sph::SolverConfig::Dfsph(p) = &mut probe.solver {
         p.boundary = meniscus_sph::BoundaryModel::Particles; // the count only: no need to build maps twice
     }
@@ -79,17 +83,18 @@ fn per_simulated_second(config: meniscus_sph::WorldConfig, args: &BenchArgs, unt
     }
     let radius = config.particle_radius;
     let built = Instant::now();
-    let mut world = World::new(config).map_err(input_error)?;
+    let mut world = new_world(config)?;
     let build = built.elapsed().as_secs_f64();
     let started = Instant::now();
     world.run_until(until, |_| {}).map_err(|e| input_error(anyhow::anyhow!("{e}")))?;
     let wall = started.elapsed().as_secs_f64();
     println!(
-        "scene {}: {} particles (radius {radius} m), solver {}, {} threads, built in {build:.2} s; {} steps to t = \
-         {:.3} s in {wall:.2} s: {:.2} s of wall time per simulated second, {:.2} ms/step",
+        "scene {}: {} particles (radius {radius} m), solver {} on the {}, {} threads, built in {build:.2} s; {} steps \
+         to t = {:.3} s in {wall:.2} s: {:.2} s of wall time per simulated second, {:.2} ms/step",
         args.scene,
         world.particle_count(),
         world.solver_name(),
+        world.config().device.name(),
         rayon::current_num_threads(),
         world.steps(),
         world.time(),
@@ -99,24 +104,34 @@ fn per_simulated_second(config: meniscus_sph::WorldConfig, args: &BenchArgs, unt
     Ok(())
 }
 
+/// The world of `config`, on the GPU solver when it asks for one.
+fn new_world(config: meniscus_sph::WorldConfig) -> Result<World, super::CommandError> {
+    let mut world = World::new(config).map_err(input_error)?;
+    super::attach_device(&mut world).map_err(input_error)?;
+    Ok(world)
+}
+
 fn measure(config: meniscus_sph::WorldConfig, args: &BenchArgs) -> CommandResult {
     let built = Instant::now();
-    let mut world = World::new(config).map_err(input_error)?;
+    let mut world = new_world(config)?;
     let build = built.elapsed().as_secs_f64();
     let n = world.particle_count();
     let threads = rayon::current_num_threads();
     println!(
-        "scene {}: {n} particles, solver {}, {threads} threads, {} boundary particles, built in {build:.2} s",
+        "scene {}: {n} particles, solver {} on the {}, {threads} threads, {} boundary particles, built in {build:.2} s",
         args.scene,
         world.solver_name(),
+        world.config().device.name(),
         world.boundary_positions().map_or(0, <[meniscus_sph::Vec3]>::len)
     );
     for _ in 0..20 {
         world.step().map_err(|e| input_error(anyhow::anyhow!("{e}")))?;
     }
+    let on_gpu = world.config().device == meniscus_sph::ComputeDevice::Gpu;
     let started = Instant::now();
     let mut pairs = 0;
-    for _ in 0..args.steps {
+    // On the GPU the search is a pass of the step; the host's search would time the CPU's.
+    for _ in 0..if on_gpu { 0 } else { args.steps } {
         pairs = world.rebuild_neighbors();
     }
     let search = started.elapsed().as_secs_f64();
@@ -128,12 +143,14 @@ fn measure(config: meniscus_sph::WorldConfig, args: &BenchArgs) -> CommandResult
     }
     let step = started.elapsed().as_secs_f64();
     let rate = |secs: f64| n as f64 * args.steps as f64 / secs;
-    println!(
-        "neighbour search: {:.3} ms/step, {:.3e} particle-steps/s ({:.1} neighbours per particle)",
-        1e3 * search / args.steps as f64,
-        rate(search),
-        pairs as f64 / n as f64
-    );
+    if !on_gpu {
+        println!(
+            "neighbour search: {:.3} ms/step, {:.3e} particle-steps/s ({:.1} neighbours per particle)",
+            1e3 * search / args.steps as f64,
+            rate(search),
+            pairs as f64 / n as f64
+        );
+    }
     println!(
         "whole step:       {:.3} ms/step, {:.3e} particle-steps/s, {:.1} solver iterations/step, t = {:.4} s",
         1e3 * step / args.steps as f64,

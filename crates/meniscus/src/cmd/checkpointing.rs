@@ -27,8 +27,13 @@ pub struct SceneSource {
 }
 
 /// Loads a built-in scene or a scene file, keeping its text for checkpoints; `solver` overrides the scene's
-/// `solver.method` (TOML scenes only: the override is written into the kept text, so a resumed run keeps it).
-pub fn load_scene_source(name_or_path: &str, solver: Option<&str>) -> Result<SceneSource, SceneError> {
+/// `solver.method` and `device` its `simulation.device` (TOML scenes only: the overrides are written into the
+/// kept text, so a resumed run keeps them).
+pub fn load_scene_source(
+    name_or_path: &str,
+    solver: Option<&str>,
+    device: Option<&str>,
+) -> Result<SceneSource, SceneError> {
     let (text, kind, name, path) = if let Some(b) = BUILTIN_SCENES.iter().find(|b| b.name == name_or_path) {
         (b.toml.to_string(), SceneKind::Toml, b.name.to_string(), None)
     } else {
@@ -45,29 +50,29 @@ pub fn load_scene_source(name_or_path: &str, solver: Option<&str>) -> Result<Sce
         (text, kind, name, Some(path))
     };
     let origin = if path.is_some() { name_or_path.to_string() } else { format!("builtin:{name}") };
-    let text = match solver {
-        None => text,
-        Some(_) if kind == SceneKind::SplishSplashJson => {
-            return Err(invalid_override(
-                &origin,
-                "--solver needs a TOML scene: convert it first with `meniscus convert SCENE.json -o SCENE.toml`",
-            ));
+    let json = kind == SceneKind::SplishSplashJson;
+    let convert = "needs a TOML scene: convert it first with `meniscus convert SCENE.json -o SCENE.toml`";
+    let mut text = text;
+    if let Some(method) = solver {
+        if json {
+            return Err(invalid_override(&origin, "solver.method", &format!("--solver {convert}")));
         }
-        Some(method) => {
-            meniscus_io::scene::with_solver_method(&text, method).map_err(|e| invalid_override(&origin, &e))?
+        text = meniscus_io::scene::with_solver_method(&text, method)
+            .map_err(|e| invalid_override(&origin, "solver.method", &e))?;
+    }
+    if let Some(device) = device {
+        if json {
+            return Err(invalid_override(&origin, "simulation.device", &format!("--device {convert}")));
         }
-    };
+        text = meniscus_io::scene::with_device(&text, device)
+            .map_err(|e| invalid_override(&origin, "simulation.device", &e))?;
+    }
     let scene = parse_source(&text, kind, &origin, &name, path)?;
     Ok(SceneSource { scene, text, kind })
 }
 
-fn invalid_override(origin: &str, message: &str) -> SceneError {
-    SceneError::Invalid {
-        origin: origin.into(),
-        location: None,
-        key: Some("solver.method".into()),
-        message: message.into(),
-    }
+fn invalid_override(origin: &str, key: &str, message: &str) -> SceneError {
+    SceneError::Invalid { origin: origin.into(), location: None, key: Some(key.into()), message: message.into() }
 }
 
 /// Parses scene text; `path` (the scene file) locates the meshes it refers to (`None`: built-in scenes).

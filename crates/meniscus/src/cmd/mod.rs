@@ -82,6 +82,35 @@ impl SolverArg {
     }
 }
 
+/// `--device`: where the solver runs, instead of the scene's `simulation.device`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DeviceArg {
+    /// The CPU (all cores, or --threads).
+    Cpu,
+    /// A GPU through wgpu compute (Vulkan, Metal, DX12; DFSPH with static solids).
+    Gpu,
+}
+
+impl DeviceArg {
+    /// The scene-file name of the device.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cpu => "cpu",
+            Self::Gpu => "gpu",
+        }
+    }
+}
+
+/// Puts the GPU solver into `world` when its configuration asks for `simulation.device = "gpu"` (a no-op
+/// otherwise), printing the adapter to stderr.
+pub fn attach_device(world: &mut meniscus_sph::World) -> anyhow::Result<()> {
+    if world.config().device == meniscus_sph::ComputeDevice::Gpu {
+        let adapter = meniscus_gpu::attach(world)?;
+        eprintln!("GPU: {adapter}");
+    }
+    Ok(())
+}
+
 /// Shorthand: wrap an error as bad input.
 pub fn input_error(e: impl Into<anyhow::Error>) -> CommandError {
     CommandError::Input(e.into())
@@ -93,11 +122,11 @@ pub fn failure(e: impl Into<anyhow::Error>) -> CommandError {
 }
 
 /// Builds the world of `config` for a run writing to `out`, its volume maps (if any) read from or written to the
-/// run's map cache (`meniscus_io::map_cache`).
+/// run's map cache (`meniscus_io::map_cache`), on the GPU solver when the configuration asks for it.
 pub fn build_world(config: &meniscus_sph::WorldConfig, out: &std::path::Path) -> anyhow::Result<meniscus_sph::World> {
     let cache = meniscus_io::map_cache::cache_dir(out);
     let started = std::time::Instant::now();
-    let (world, outcome) = meniscus_io::map_cache::build_world(config, Some(&cache))?;
+    let (mut world, outcome) = meniscus_io::map_cache::build_world(config, Some(&cache))?;
     if let Some((report, warning)) = outcome {
         if let Some(w) = warning {
             eprintln!("warning: {w}");
@@ -110,6 +139,7 @@ pub fn build_world(config: &meniscus_sph::WorldConfig, out: &std::path::Path) ->
             started.elapsed().as_secs_f64()
         );
     }
+    attach_device(&mut world)?;
     Ok(world)
 }
 

@@ -70,6 +70,9 @@ pub struct RunArgs {
     /// The solver, instead of the scene's `solver.method` (TOML scenes; a resumed run keeps it).
     #[arg(long, value_enum)]
     pub solver: Option<super::SolverArg>,
+    /// Where the solver runs, instead of the scene's `simulation.device` (TOML scenes; a resumed run keeps it).
+    #[arg(long, value_enum)]
+    pub device: Option<super::DeviceArg>,
 }
 
 impl RunArgs {
@@ -89,6 +92,7 @@ impl RunArgs {
             surface: false,
             quiet: false,
             solver: None,
+            device: None,
         }
     }
 }
@@ -103,7 +107,8 @@ pub fn run(args: &RunArgs) -> CommandResult {
             simulate(resumed.run, resumed.world, resumed.writer, policy, args, false)
         })?;
     }
-    let source = load_scene_source(&args.scene, args.solver.map(super::SolverArg::name)).map_err(input_error)?;
+    let (solver, device) = (args.solver.map(super::SolverArg::name), args.device.map(super::DeviceArg::name));
+    let source = load_scene_source(&args.scene, solver, device).map_err(input_error)?;
     let mut scene = source.scene;
     print_warnings(&args.scene, &scene.warnings);
     if let Some(limit) = args.max_particles {
