@@ -95,7 +95,8 @@ impl DeviceBuffers {
             ["pos", "vel", "pos_alt", "vel_alt", "dens", "acc", "site"].map(|l| storage(device, l, n * VEC4, none));
         let [warm, warm_alt, key_rank] = ["warm", "warm_alt", "key_rank"].map(|l| storage(device, l, n * 8, none));
         let perm = storage(device, "perm", n * 4, none);
-        let nbrs = storage(device, "neighbours", n * 4 * crate::context::MAX_NEIGHBORS, none);
+        let half = n * 4 * crate::context::MAX_NEIGHBORS / 2;
+        let [nbrs_lo, nbrs_hi] = ["neighbours 0-31", "neighbours 32-63"].map(|l| storage(device, l, half, none));
         let partials = storage(device, "partials", (sizes.partials + 1) * VEC4, none);
         let cells = storage(device, "cells", sizes.scan_len as u64 * 4, none);
         let faults = storage(device, "faults", 16, none);
@@ -136,7 +137,7 @@ impl DeviceBuffers {
             &pipelines.dfsph.layout,
             &[
                 &params, &pos, &vel, &warm, &site, &dens, &acc, &partials, &cells, &bpos, &bframe, &bcells, &faults,
-                &nbrs,
+                &nbrs_lo, &nbrs_hi,
             ],
         );
         Self {

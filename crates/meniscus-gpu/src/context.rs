@@ -4,13 +4,13 @@ use crate::GpuError;
 use std::sync::{Arc, Mutex};
 
 /// Storage buffers the DFSPH passes bind at once (see `shaders/dfsph.wgsl`).
-pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 13;
+pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 14;
 
 /// Fluid neighbours listed per particle (`MAX_NEIGHBORS` in `shaders/dfsph.wgsl`).
 pub(crate) const MAX_NEIGHBORS: u64 = 64;
 
-/// Bytes per particle in the largest per-particle buffer (the neighbour list, one u32 per neighbour).
-const BYTES_PER_PARTICLE: u64 = 4 * MAX_NEIGHBORS;
+/// Bytes per particle in the largest per-particle binding (half the neighbour list, one u32 per neighbour).
+const BYTES_PER_PARTICLE: u64 = 2 * MAX_NEIGHBORS;
 
 /// A wgpu device for compute, created with every limit the adapter offers.
 #[derive(Debug)]
@@ -75,8 +75,9 @@ impl GpuDevice {
         self.errors.lock().ok().and_then(|mut e| e.take())
     }
 
-    /// The most fluid particles this device holds: the largest per-particle buffer binding (the neighbour list,
-    /// 256 bytes a particle) must fit `max_storage_buffer_binding_size` and `max_buffer_size`.
+    /// The most fluid particles this device holds: the largest per-particle buffer binding (each half of the
+    /// neighbour list, 128 bytes a particle) must fit `max_storage_buffer_binding_size` and `max_buffer_size`.
+    /// (Device memory is not checked: a step needs about 480 bytes a particle.)
     pub fn particle_capacity(&self) -> u64 {
         self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size) / BYTES_PER_PARTICLE
     }
@@ -87,7 +88,7 @@ impl GpuDevice {
         if particles as u64 > capacity {
             return Err(GpuError::Limit {
                 adapter: self.description.clone(),
-                limit: "max_storage_buffer_binding_size (256 bytes per particle)",
+                limit: "max_storage_buffer_binding_size (128 bytes per particle)",
                 has: capacity,
                 needs: particles as u64,
             });

@@ -113,7 +113,7 @@ impl Pipelines {
             &["scan_blocks", "add_block_sums"],
         );
         let dfsph_entries: Vec<_> =
-            std::iter::once(uniform(false)).chain((1..14).map(|b| storage(b, (8..12).contains(&b)))).collect();
+            std::iter::once(uniform(false)).chain((1..15).map(|b| storage(b, (8..12).contains(&b)))).collect();
         let dfsph = Module::new(
             device,
             "dfsph",

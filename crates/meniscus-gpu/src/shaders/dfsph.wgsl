@@ -27,10 +27,28 @@
 // neighbour count when some particle has more than MAX_NEIGHBORS (0: none).
 @group(0) @binding(12) var<storage, read_write> faults: array<atomic<u32>, 4>;
 // Each particle's fluid neighbours within h, found by the density pass for the whole step: neighbour k of
-// particle i at k · n + i (consecutive particles read consecutive words).
-@group(0) @binding(13) var<storage, read_write> nbrs: array<u32>;
+// particle i at k · n + i (consecutive particles read consecutive words), the first half of the slots in one
+// buffer and the second in another, so that each binding stays within the adapter's binding size.
+@group(0) @binding(13) var<storage, read_write> nbrs_lo: array<u32>;
+@group(0) @binding(14) var<storage, read_write> nbrs_hi: array<u32>;
 
 const MAX_NEIGHBORS: u32 = 64u;
+const HALF_NEIGHBORS: u32 = 32u;
+
+fn neighbor(k: u32, i: u32) -> u32 {
+    if k < HALF_NEIGHBORS {
+        return nbrs_lo[k * p.dims_n.w + i];
+    }
+    return nbrs_hi[(k - HALF_NEIGHBORS) * p.dims_n.w + i];
+}
+
+fn set_neighbor(k: u32, i: u32, j: u32) {
+    if k < HALF_NEIGHBORS {
+        nbrs_lo[k * p.dims_n.w + i] = j;
+    } else {
+        nbrs_hi[(k - HALF_NEIGHBORS) * p.dims_n.w + i] = j;
+    }
+}
 
 var<workgroup> red: array<vec4f, WG>;
 
@@ -101,7 +119,7 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
                 grad_sum += g;
                 grad_sq += dot(g, g);
                 if fluid < MAX_NEIGHBORS {
-                    nbrs[fluid * p.dims_n.w + i] = j;
+                    set_neighbor(fluid, i, j);
                 }
                 fluid++;
             }
@@ -140,7 +158,7 @@ fn density_rate(i: u32) -> f32 {
     var rate = dot(vi, site[i].xyz);
     let listed = u32(dens[i].z);
     for (var k = 0u; k < listed; k++) {
-        let j = nbrs[k * p.dims_n.w + i];
+        let j = neighbor(k, i);
         let d = xi - pos[j].xyz;
         rate += m * dot(vi - vel[j].xyz, kernel_grad(d, length(d)));
     }
@@ -184,7 +202,7 @@ fn velocity_update(i: u32, dt: f32) -> f32 {
     var a = ki * site[i].xyz;
     let listed = u32(dens[i].z);
     for (var k = 0u; k < listed; k++) {
-        let j = nbrs[k * p.dims_n.w + i];
+        let j = neighbor(k, i);
         let d = xi - pos[j].xyz;
         a += (m * (ki + dens[j].w)) * kernel_grad(d, length(d));
     }
@@ -284,7 +302,7 @@ fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
         if visc > 0.0 || xsph > 0.0 {
             let listed = u32(dens[i].z);
             for (var k = 0u; k < listed; k++) {
-                let j = nbrs[k * p.dims_n.w + i];
+                let j = neighbor(k, i);
                 let d = xi - pos[j].xyz;
                 let r2 = dot(d, d);
                 let len = sqrt(r2);
@@ -386,7 +404,7 @@ fn neighbor_counts(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_i
     let listed = u32(dens[i].z);
     var within = 0u;
     for (var k = 0u; k < listed; k++) {
-        let j = nbrs[k * p.dims_n.w + i];
+        let j = neighbor(k, i);
         let d = xi - pos[j].xyz;
         within += select(0u, 1u, dot(d, d) <= h2 && j != i);
     }
