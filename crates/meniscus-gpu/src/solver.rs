@@ -192,6 +192,14 @@ impl GpuDfsph {
         if let Some(e) = self.gpu.take_error() {
             return Err(e);
         }
+        if faults[2] > 0 {
+            return Err(format!(
+                "a particle has {} fluid neighbours, more than the {} the GPU lists: the fluid is compressed to about \
+                 twice its rest density or more, so the run is unstable",
+                faults[2],
+                crate::context::MAX_NEIGHBORS
+            ));
+        }
         Ok((value, faults))
     }
 
@@ -264,14 +272,6 @@ impl GpuDfsph {
         let mut encoder = self.encoder();
         self.particle_passes(&mut encoder, &["advect", "finish"]);
         let (stats, faults) = self.submit_and_read(encoder)?;
-        if faults[2] > 0 {
-            return Err(format!(
-                "a particle has {} fluid neighbours, more than the {} the GPU lists: the fluid is compressed to about \
-                 twice its rest density, so the run is unstable",
-                faults[2],
-                crate::context::MAX_NEIGHBORS
-            ));
-        }
         let fault = |f: u32| (f != 0).then(|| (u32::MAX - f) as usize);
         let non_finite =
             fault(faults[0]).map(|i| (i, "position")).or_else(|| fault(faults[1]).map(|i| (i, "velocity")));

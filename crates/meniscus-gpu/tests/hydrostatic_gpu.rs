@@ -1,7 +1,7 @@
 //! The hydrostatic tank of `meniscus-sph`'s `hydrostatic_dfsph.rs` on the GPU solver, held to the same bounds by
 //! the same code (pressure within 1 % of ρ₀g(d − d₀) at every probe level, gradient within 1 %, compression, the
 //! tank at rest, no particle reaching a wall face), on a smaller floor: 0.12 × 0.1 m instead of 0.2 × 0.2 (the
-//! probes keep their 2h from the side walls), because lavapipe in CI steps this solver about 25 times slower than
+//! probes keep their 2h from the side walls), because lavapipe in CI steps this solver about 30 times slower than
 //! the CPU solver runs (the full tank took 865 s there, and passed every bound: worst level 0.44 %, gradient
 //! 1.0057 ρ₀g, d₀ = 0.72 r). Where the pressure vanishes (d₀) depends on the footprint (the gaps along the walls
 //! lower the volume-equivalent surface more on a small floor: measured 1.09 r here), so d₀ is held to the CPU

@@ -108,3 +108,21 @@ fn a_lattice_with_pairs_at_exactly_h_finds_them() {
     }
     check(&c, x);
 }
+
+#[test]
+fn a_clump_beyond_the_neighbour_lists_stops_the_run_with_the_reason() {
+    if std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
+        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
+        return;
+    }
+    // 100 particles within one radius of a point: each has 99 neighbours, more than the 64 the GPU lists.
+    let container = Aabb::new(Vec3::ZERO, Vec3::splat(0.4));
+    let mut c = config(container, 0.01);
+    c.fluid_blocks.clear();
+    c.fluid_particles = random_points(100, &Aabb::new(Vec3::splat(0.195), Vec3::splat(0.205)), 7);
+    let mut world = meniscus_sph::World::new(c).unwrap();
+    meniscus_gpu::attach(&mut world).expect("a GPU adapter (lavapipe in CI)");
+    let e = world.step().unwrap_err().to_string();
+    assert!(e.contains("99 fluid neighbours") && e.contains("--device cpu"), "{e}");
+    assert_eq!(world.frame().positions.len(), 100, "the state is still readable");
+}
