@@ -389,6 +389,13 @@ impl Solver for GpuDfsph {
         false
     }
 
+    fn host_changed(&mut self) {
+        if self.pending.is_none() {
+            let warm = self.download_warm();
+            self.pending = Some(warm.unwrap_or_else(|_| vec![[0.0; 2]; self.buffers.n]));
+        }
+    }
+
     fn take_fault(&mut self) -> Option<String> {
         self.fault.take()
     }

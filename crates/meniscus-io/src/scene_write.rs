@@ -213,6 +213,7 @@ fn scene_to_toml(scene: &Scene) -> String {
     let _ = writeln!(t, "fps = {}", num(scene.fps));
     let _ = writeln!(t, "max_particles = {}", w.max_particles);
     let _ = writeln!(t, "periodic = [{}]", w.periodic.map(|a| a.to_string()).join(", "));
+    let _ = writeln!(t, "device = \"{}\"", w.device.name());
     let ts = &w.time_step;
     let _ = writeln!(t, "\n[time_step]");
     let _ = writeln!(t, "cfl_factor = {}", num(ts.cfl_factor));
@@ -357,10 +358,12 @@ mod tests {
         );
         scene.world.fluid_blocks = vec![scene.world.container];
         scene.world.periodic = [true, false, true];
+        scene.world.device = meniscus_sph::ComputeDevice::Gpu;
         scene.world.validate().unwrap();
         let native = scene_to_native(&scene, "periodic");
         assert!(native.toml.contains("periodic = [true, false, true]"), "{}", native.toml);
         let again = parse_scene(&native.toml, "periodic.toml", "periodic", None).unwrap();
+        assert_eq!(again.world.device, meniscus_sph::ComputeDevice::Gpu, "the device round-trips");
         assert_eq!(again.world, scene.world);
     }
 

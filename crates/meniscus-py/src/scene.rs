@@ -244,6 +244,22 @@ impl Scene {
         self.inner.world.solver.method()
     }
 
+    /// Where the solver runs: `"cpu"` or `"gpu"` (DFSPH on the GPU through wgpu compute; `simulation.device`).
+    #[getter]
+    fn device(&self) -> &'static str {
+        self.inner.world.device.name()
+    }
+
+    #[setter]
+    fn set_device(&mut self, device: &str) -> PyResult<()> {
+        self.inner.world.device = match device {
+            "cpu" => meniscus_sph::ComputeDevice::Cpu,
+            "gpu" => meniscus_sph::ComputeDevice::Gpu,
+            _ => return Err(value_error(format!("device must be \"cpu\" or \"gpu\", got {device:?}"))),
+        };
+        Ok(())
+    }
+
     /// The boxes initially filled with fluid at rest, `[(min, max), …]` (m).
     #[getter]
     fn fluid_blocks(&self) -> Vec<(Triple, Triple)> {

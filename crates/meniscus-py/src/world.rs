@@ -126,7 +126,11 @@ impl World {
         let pool = make_pool(threads)?;
         let config = &scene.inner.world;
         let built = py.detach(|| install(&pool, || meniscus_io::map_cache::build_world(config, map_cache.as_deref())));
-        let (world, outcome) = built.map_err(|e| config_error(&scene.origin, e))?;
+        let (mut world, outcome) = built.map_err(|e| config_error(&scene.origin, e))?;
+        if config.device == meniscus_sph::ComputeDevice::Gpu {
+            // The GPU solver replaces the CPU one before the first step (`simulation.device = "gpu"`).
+            py.detach(|| meniscus_gpu::attach(&mut world)).map_err(|e| config_error(&scene.origin, e))?;
+        }
         if let Some((_, Some(w))) = outcome {
             warn(py, &w)?;
         }
@@ -145,6 +149,7 @@ impl World {
         let pool = &self.pool;
         let result = py.detach(|| install(pool, || world.step()));
         let warning = world.take_warning();
+        world.sync_particles();
         self.mirrors.refresh(py, world.particles());
         let stats = result.map_err(sim_error)?;
         let stats = StepStats::new(&stats, world.time_f64());
@@ -157,6 +162,7 @@ impl World {
     /// Refreshes the numpy arrays after the particles changed outside a step.
     fn refresh(&mut self, py: Python<'_>) {
         let world = self.world.get_mut().unwrap_or_else(|e| e.into_inner());
+        world.sync_particles();
         self.mirrors.refresh(py, world.particles());
     }
 

@@ -437,8 +437,13 @@ impl World {
         &self.particles
     }
 
-    /// Mutable access to the fluid particles (tests and tools that set up a state by hand).
+    /// Mutable access to the fluid particles (tests and tools that set up a state by hand). On a GPU world the
+    /// particles are read back first and written to the device again before the next step.
     pub fn particles_mut(&mut self) -> &mut FluidParticles {
+        if let Some(p) = self.solver.read_back() {
+            self.particles = p;
+            self.solver.host_changed();
+        }
         &mut self.particles
     }
 

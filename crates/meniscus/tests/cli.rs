@@ -232,13 +232,16 @@ fn device_gpu_runs_a_scene_and_refuses_what_it_cannot_run() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let scene = write_scene(dir.path(), "tiny.toml", TINY_SCENE);
     let out = dir.path().join("out");
-    let o = meniscus(&["run", &scene, "--out", out.to_str().unwrap(), "--until", "0.04", "--device", "gpu", "-q"]);
+    // The built-in dam break (8 448 particles), briefly: lavapipe steps it at about 1 s per step at the start.
+    let o =
+        meniscus(&["run", "dam_break", "--out", out.to_str().unwrap(), "--until", "0.034", "--device", "gpu", "-q"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(stderr.contains("GPU: ") && stderr.contains("room for"), "names the adapter: {stderr}");
-    assert!(out.join("tiny/particles_00002.vtu").is_file(), "frames at 0, 0.02 and 0.04 s");
+    assert!(out.join("dam_break/particles_00001.vtu").is_file(), "frames at 0 and 1/30 s");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("done: 8448 particles"), "{stdout}");
     // The scene key comes in the text a checkpoint keeps; a grid solver is refused with its key and the fix.
     let flip = write_scene(dir.path(), "flip.toml", &format!("{TINY_SCENE}[solver]\nmethod = \"flip\"\n"));
     let o = meniscus(&["run", &flip, "--out", dir.path().join("f").to_str().unwrap(), "--device", "gpu", "-q"]);

@@ -60,6 +60,8 @@ class Scene:
     viscosity: float
     """Kinematic viscosity ν (m²/s)."""
     max_particles: int
+    device: str
+    """Where the solver runs: 'cpu' or 'gpu' (DFSPH through wgpu compute; docs/gpu.md)."""
     @property
     def solver(self) -> str:
         """'dfsph' or 'muller2003'."""

@@ -167,6 +167,10 @@ pub trait Solver: Send + std::fmt::Debug {
         None
     }
 
+    /// For solvers whose particles live elsewhere: the host's particles were changed (they were read back first)
+    /// and must be written to the device before the next step.
+    fn host_changed(&mut self) {}
+
     /// A fault of the solver's device in the last step (e.g. a GPU lost), taken once; the world stops with it.
     fn take_fault(&mut self) -> Option<String> {
         None
