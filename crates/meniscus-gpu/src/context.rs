@@ -28,12 +28,47 @@ pub struct GpuDevice {
     errors: Arc<Mutex<Option<String>>>,
 }
 
+/// See [`GpuDevice::new`].
+async fn best_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter, GpuError> {
+    if std::env::var_os("WGPU_ADAPTER_NAME").is_some() {
+        return wgpu::util::initialize_adapter_from_env_or_default(instance, None)
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string()));
+    }
+    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+    let rank = |a: &wgpu::Adapter| {
+        let info = a.get_info();
+        let kind = match info.device_type {
+            wgpu::DeviceType::DiscreteGpu => 0,
+            wgpu::DeviceType::IntegratedGpu => 1,
+            wgpu::DeviceType::VirtualGpu => 2,
+            wgpu::DeviceType::Other => 3,
+            wgpu::DeviceType::Cpu => 4,
+        };
+        (kind, u8::from(info.backend == wgpu::Backend::Gl))
+    };
+    let compute =
+        |a: &wgpu::Adapter| a.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS);
+    let adapters = instance.enumerate_adapters(backends).await;
+    match adapters.into_iter().filter(compute).min_by_key(rank) {
+        Some(a) => Ok(a),
+        None => instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string())),
+    }
+}
+
 impl GpuDevice {
-    /// The default adapter (honours `WGPU_BACKEND`, `WGPU_ADAPTER_NAME`, `WGPU_POWER_PREF`), with compute.
+    /// The best adapter with compute shaders: a discrete GPU before an integrated one before a virtual or
+    /// software one (lavapipe), Vulkan, Metal or DX12 before GL. `WGPU_ADAPTER_NAME` picks one by name and
+    /// `WGPU_BACKEND` limits the backends, as elsewhere in Meniscus.
     pub fn new() -> Result<Self, GpuError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
-            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let adapter = pollster::block_on(best_adapter(&instance))?;
         let info = adapter.get_info();
         let description = format!("{} ({:?})", info.name, info.backend);
         if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
