@@ -27,7 +27,7 @@ pub(crate) struct DeviceBuffers {
     pub partials: wgpu::Buffer,
     pub cells: wgpu::Buffer,
     pub faults: wgpu::Buffer,
-    /// 16 bytes of a reduced value and 16 of the fault flags, for mapping.
+    /// 16 bytes of a reduced value, 16 of the solve state and 16 of the fault flags, for mapping.
     pub staging: wgpu::Buffer,
     pub sort_group: wgpu::BindGroup,
     pub gather_group: wgpu::BindGroup,
@@ -97,7 +97,7 @@ impl DeviceBuffers {
         let perm = storage(device, "perm", n * 4, none);
         let half = n * 4 * crate::context::MAX_NEIGHBORS / 2;
         let [nbrs_lo, nbrs_hi] = ["neighbours 0-31", "neighbours 32-63"].map(|l| storage(device, l, half, none));
-        let partials = storage(device, "partials", (sizes.partials + 1) * VEC4, none);
+        let partials = storage(device, "partials", (sizes.partials + 2) * VEC4, none);
         let cells = storage(device, "cells", sizes.scan_len as u64 * 4, none);
         let faults = storage(device, "faults", 16, none);
         let b = sizes.boundary;
@@ -107,7 +107,7 @@ impl DeviceBuffers {
         let bcells = init(device, "boundary cells", bytemuck::cast_slice(&b.starts), storage_init);
         let staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("staging"),
-            size: 32,
+            size: 48,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });

@@ -20,6 +20,7 @@ pub(crate) struct Params {
     pub gravity: [f32; 4],
     pub box_min: [f32; 4],
     pub box_max: [f32; 4],
+    pub solve: [f32; 4],
 }
 
 /// One level of the hierarchical scan (`Level` in `shaders/scan.wgsl`), padded to the uniform offset alignment.

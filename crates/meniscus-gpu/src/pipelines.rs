@@ -121,6 +121,8 @@ impl Pipelines {
             &dfsph_entries,
             &[
                 "finish",
+                "reset_solve",
+                "finish_solve",
                 "densities",
                 "residual_divergence",
                 "residual_density",

@@ -20,6 +20,10 @@ use meniscus_sph::{DfsphParams, Real, Vec3, WorldConfig};
 /// Fewest fluid + boundary neighbours for the divergence solve (as `MIN_NEIGHBORS_FOR_DIVERGENCE` on the CPU).
 const MIN_NEIGHBORS_FOR_DIVERGENCE: u32 = 20;
 
+/// Solve iterations recorded per submission: the GPU stops the solve itself (`finish_solve`), so iterations past
+/// the stopping point cost a flag test each, and the host waits once per batch instead of once per iteration.
+const ITERATIONS_PER_SUBMISSION: usize = 3;
+
 /// The CPU solver's friction regularisation ε (`boundary::wall_tables::FRICTION_EPS`).
 const FRICTION_EPS: Real = 0.01;
 
@@ -98,6 +102,7 @@ impl GpuDfsph {
             gravity: config.gravity.extend(0.0).to_array(),
             box_min: config.container.min.extend(0.0).to_array(),
             box_max: config.container.max.extend(0.0).to_array(),
+            solve: [0.0; 4],
         };
         Ok(Self {
             gpu,
@@ -136,7 +141,7 @@ impl GpuDfsph {
         pass.set_bind_group(0, &self.buffers.dfsph_group, &[]);
         for entry in entries {
             pass.set_pipeline(self.pipelines.dfsph.get(entry));
-            if *entry == "finish" {
+            if matches!(*entry, "finish" | "finish_solve" | "reset_solve") {
                 pass.dispatch_workgroups(1, 1, 1);
             } else {
                 pass.dispatch_workgroups(self.groups.0, self.groups.1, 1);
@@ -180,15 +185,24 @@ impl GpuDfsph {
         encoder.copy_buffer_to_buffer(&b.warm_alt, 0, &b.warm, 0, v2);
     }
 
-    /// Submits `encoder` with a copy of the reduced value (and the fault flags) and reads them back.
-    fn submit_and_read(&self, mut encoder: wgpu::CommandEncoder) -> Result<([f32; 4], [u32; 4]), String> {
+    /// Submits `encoder` with a copy of the reduced value, the solve state and the fault flags, and reads them.
+    fn submit_and_read(&self, encoder: wgpu::CommandEncoder) -> Result<([f32; 4], [u32; 4]), String> {
+        self.submit_and_read_state(encoder).map(|(value, _, faults)| (value, faults))
+    }
+
+    /// [`Self::submit_and_read`] with the solve state (see `finish_solve` in `dfsph.wgsl`).
+    fn submit_and_read_state(
+        &self,
+        mut encoder: wgpu::CommandEncoder,
+    ) -> Result<([f32; 4], [f32; 4], [u32; 4]), String> {
         let b = &self.buffers;
-        encoder.copy_buffer_to_buffer(&b.partials, self.params.counts[3] as u64 * 16, &b.staging, 0, 16);
-        encoder.copy_buffer_to_buffer(&b.faults, 0, &b.staging, 16, 16);
+        encoder.copy_buffer_to_buffer(&b.partials, self.params.counts[3] as u64 * 16, &b.staging, 0, 32);
+        encoder.copy_buffer_to_buffer(&b.faults, 0, &b.staging, 32, 16);
         self.gpu.queue.submit([encoder.finish()]);
-        let bytes = read_mapped(&self.gpu.device, &b.staging, 32)?;
+        let bytes = read_mapped(&self.gpu.device, &b.staging, 48)?;
         let value: [f32; 4] = bytemuck::pod_read_unaligned(&bytes[..16]);
-        let faults: [u32; 4] = bytemuck::pod_read_unaligned(&bytes[16..32]);
+        let state: [f32; 4] = bytemuck::pod_read_unaligned(&bytes[16..32]);
+        let faults: [u32; 4] = bytemuck::pod_read_unaligned(&bytes[32..48]);
         if let Some(e) = self.gpu.take_error() {
             return Err(e);
         }
@@ -200,16 +214,22 @@ impl GpuDfsph {
                 crate::context::MAX_NEIGHBORS
             ));
         }
-        Ok((value, faults))
+        Ok((value, state, faults))
     }
 
     fn write_params(&self) {
         self.gpu.queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&self.params));
     }
 
-    /// Iterates one solve (divergence-free or constant-density) to the CPU solver's stopping rule; returns the
-    /// iterations and the final mean residual (relative, as [`StepReport`]).
-    fn solve(&self, mut encoder: wgpu::CommandEncoder, divergence: bool, rho0: Real) -> Result<(u32, Real), String> {
+    /// Iterates one solve (divergence-free or constant-density) to the CPU solver's stopping rule, applied on the
+    /// GPU after every residual pass; returns the iterations and the final mean residual (relative, as
+    /// [`StepReport`]).
+    fn solve(
+        &mut self,
+        mut encoder: wgpu::CommandEncoder,
+        divergence: bool,
+        rho0: Real,
+    ) -> Result<(u32, Real), String> {
         let (dt, p) = (if divergence { self.params.fluid[3] } else { self.params.fluid[2] }, &self.dfsph);
         let (eta, min_iter, max_iter) = if divergence {
             (p.max_divergence_error as f64 * rho0 as f64 / dt as f64, 1, p.max_divergence_iterations)
@@ -221,18 +241,19 @@ impl GpuDfsph {
         } else {
             ("warm_density", "velocity_warm_density", "velocity_density", "residual_density")
         };
-        let n = self.buffers.n.max(1) as f64;
-        self.particle_passes(&mut encoder, &[warm, velocity_warm, residual, "finish"]);
-        let mut error = self.submit_and_read(encoder)?.0[0] as f64 / n;
-        let mut iterations = 0;
-        while (error > eta || iterations < min_iter) && iterations < max_iter {
+        self.params.solve = [eta as f32, min_iter as f32, max_iter as f32, self.buffers.n.max(1) as f32];
+        self.write_params();
+        let batch = [velocity, residual, "finish_solve"].repeat(ITERATIONS_PER_SUBMISSION);
+        self.particle_passes(&mut encoder, &["reset_solve", warm, velocity_warm, residual, "finish_solve"]);
+        self.particle_passes(&mut encoder, &batch);
+        let mut state = self.submit_and_read_state(encoder)?.1;
+        while state[1] == 0.0 {
             let mut encoder = self.encoder();
-            self.particle_passes(&mut encoder, &[velocity, residual, "finish"]);
-            error = self.submit_and_read(encoder)?.0[0] as f64 / n;
-            iterations += 1;
+            self.particle_passes(&mut encoder, &batch);
+            state = self.submit_and_read_state(encoder)?.1;
         }
         let scale = if divergence { dt as f64 } else { 1.0 } / rho0 as f64;
-        Ok((iterations, (error * scale) as Real))
+        Ok((state[0] as u32, (state[2] as f64 * scale) as Real))
     }
 
     fn step_on_device(&mut self, particles: &FluidParticles, env: &Environment) -> Result<StepReport, String> {

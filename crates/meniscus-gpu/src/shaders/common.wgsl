@@ -19,6 +19,9 @@ struct Params {
     // Container box (m).
     box_min: vec4f,
     box_max: vec4f,
+    // The running solve's stopping rule: mean residual bound η (the residual's unit), fewest and most iterations,
+    // particle count (as f32).
+    solve: vec4f,
 }
 
 @group(0) @binding(0) var<uniform> p: Params;

@@ -51,6 +51,56 @@ fn set_neighbor(k: u32, i: u32, j: u32) {
 }
 
 var<workgroup> red: array<vec4f, WG>;
+var<workgroup> solve_done: u32;
+
+// The running solve's state, after the reduced value: iterations made, 1 once it stopped, the last mean residual,
+// 1 once its first residual was reduced.
+fn solve_state_index() -> u32 {
+    return p.counts.w + 1u;
+}
+
+// Whether the running solve has stopped, as a workgroup-uniform value (every invocation must call it).
+fn solve_stopped(t: u32) -> bool {
+    if t == 0u {
+        solve_done = u32(partials[solve_state_index()].y);
+    }
+    return workgroupUniformLoad(&solve_done) == 1u;
+}
+
+// Starts a solve: no iteration made, not stopped.
+@compute @workgroup_size(1)
+fn reset_solve() {
+    partials[solve_state_index()] = vec4f(0.0);
+}
+
+// After a residual pass: reduces it like `finish`, then applies the CPU solver's rule, go on while
+// (mean > η or iterations < fewest) and iterations < most; a stopped solve makes no more passes.
+@compute @workgroup_size(128)
+fn finish_solve(@builtin(local_invocation_index) t: u32) {
+    if solve_stopped(t) {
+        return;
+    }
+    var v = vec4f(0.0);
+    for (var k = t; k < p.counts.w; k += WG) {
+        v = combine(v, partials[k]);
+    }
+    red[t] = v;
+    for (var s = WG / 2u; s > 0u; s >>= 1u) {
+        workgroupBarrier();
+        if t < s {
+            red[t] = combine(red[t], red[t + s]);
+        }
+    }
+    if t == 0u {
+        partials[p.counts.w] = red[0];
+        var state = partials[solve_state_index()];
+        // The first residual comes after the warm start, before any iteration.
+        let iterations = select(0.0, state.x + 1.0, state.w == 1.0);
+        let mean = red[0].x / p.solve.w;
+        let go_on = (mean > p.solve.x || iterations < p.solve.y) && iterations < p.solve.z;
+        partials[solve_state_index()] = vec4f(iterations, select(1.0, 0.0, go_on), mean, 1.0);
+    }
+}
 
 // (Σ, max, Σ, max) per component: the one reduction every pass uses.
 fn combine(a: vec4f, b: vec4f) -> vec4f {
@@ -168,6 +218,9 @@ fn density_rate(i: u32) -> f32 {
 // Divergence-free solve residual: Dρᵢ/Dt (0 with fewer than `counts.z` neighbours), κ̃ᵢ = residual αᵢ / Δt_prev.
 @compute @workgroup_size(128)
 fn residual_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    if solve_stopped(t) {
+        return;
+    }
     let wgi = flat_workgroup(wg);
     let i = wgi * WG + t;
     var value = 0.0;
@@ -183,6 +236,9 @@ fn residual_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocati
 // Constant-density solve residual: ρ*ᵢ − ρ₀ with ρ*ᵢ = ρᵢ + Δt Dρᵢ/Dt, κ̃ᵢ = residual αᵢ / Δt².
 @compute @workgroup_size(128)
 fn residual_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    if solve_stopped(t) {
+        return;
+    }
     let wgi = flat_workgroup(wg);
     let i = wgi * WG + t;
     var value = 0.0;
@@ -245,6 +301,9 @@ fn velocity_warm_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_inv
 
 @compute @workgroup_size(128)
 fn velocity_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    if solve_stopped(t) {
+        return;
+    }
     let i = flat_workgroup(wg) * WG + t;
     if i < p.dims_n.w {
         warm[i].x += velocity_update(i, p.fluid.w);
@@ -261,6 +320,9 @@ fn velocity_warm_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invoca
 
 @compute @workgroup_size(128)
 fn velocity_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    if solve_stopped(t) {
+        return;
+    }
     let i = flat_workgroup(wg) * WG + t;
     if i < p.dims_n.w {
         warm[i].y += velocity_update(i, p.fluid.z);
