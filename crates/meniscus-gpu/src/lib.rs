@@ -4,8 +4,9 @@
 //! passes over particles kept on the device in `f32`: a counting sort into grid cells every step (atomic
 //! counts, a hierarchical prefix scan, scatter, then each cell in its previous order so that results are
 //! deterministic), densities and factors, the two solves with warm starts and the CPU's stopping rules,
-//! viscosity, XSPH and wall friction, the CFL step, advection. Only the reduced residuals (16 bytes per
-//! iteration) come back to the host while stepping; particles come back when a frame or checkpoint is taken.
+//! viscosity, XSPH and wall friction, the CFL step, advection. Only reduced values and the solves' state (48
+//! bytes per submission) come back to the host while stepping; particles come back when a frame or checkpoint
+//! is taken.
 //!
 //! [`attach`] puts the solver into a [`World`] built on the CPU (which samples the boundary and fills the
 //! fluid), so scene files, frames, checkpoints and the CLI work as with the CPU solver.

@@ -3,8 +3,8 @@
 //!
 //! One step, as the CPU solver's: counting sort into cells and reorder; densities and factors αᵢ; the
 //! divergence-free solve; non-pressure accelerations and the CFL step; the constant-density solve; advection.
-//! Each solve iteration is one submission whose last pass reduces the mean residual on the GPU; the host reads
-//! back that one value (16 bytes) to decide whether to go on, with the CPU solver's stopping rules.
+//! The solves stop themselves on the GPU with the CPU solver's rules (`finish_solve` after every residual pass);
+//! the host submits three iterations at a time and reads back 48 bytes per submission to see whether it stopped.
 
 use crate::GpuError;
 use crate::buffers::{DeviceBuffers, Sizes, read_mapped};
@@ -26,6 +26,14 @@ const ITERATIONS_PER_SUBMISSION: usize = 3;
 
 /// The CPU solver's friction regularisation ε (`boundary::wall_tables::FRICTION_EPS`).
 const FRICTION_EPS: Real = 0.01;
+
+/// What one submission reads back: the reduced value, the running solve's state (iterations, stopped, mean
+/// residual, started) and the fault flags (`dfsph.wgsl`).
+struct Readout {
+    value: [f32; 4],
+    state: [f32; 4],
+    faults: [u32; 4],
+}
 
 /// DFSPH on a GPU through wgpu compute shaders (see the module doc).
 #[derive(Debug)]
@@ -187,14 +195,11 @@ impl GpuDfsph {
 
     /// Submits `encoder` with a copy of the reduced value, the solve state and the fault flags, and reads them.
     fn submit_and_read(&self, encoder: wgpu::CommandEncoder) -> Result<([f32; 4], [u32; 4]), String> {
-        self.submit_and_read_state(encoder).map(|(value, _, faults)| (value, faults))
+        self.submit_and_read_state(encoder).map(|r| (r.value, r.faults))
     }
 
     /// [`Self::submit_and_read`] with the solve state (see `finish_solve` in `dfsph.wgsl`).
-    fn submit_and_read_state(
-        &self,
-        mut encoder: wgpu::CommandEncoder,
-    ) -> Result<([f32; 4], [f32; 4], [u32; 4]), String> {
+    fn submit_and_read_state(&self, mut encoder: wgpu::CommandEncoder) -> Result<Readout, String> {
         let b = &self.buffers;
         encoder.copy_buffer_to_buffer(&b.partials, self.params.counts[3] as u64 * 16, &b.staging, 0, 32);
         encoder.copy_buffer_to_buffer(&b.faults, 0, &b.staging, 32, 16);
@@ -214,7 +219,7 @@ impl GpuDfsph {
                 crate::context::MAX_NEIGHBORS
             ));
         }
-        Ok((value, state, faults))
+        Ok(Readout { value, state, faults })
     }
 
     fn write_params(&self) {
@@ -246,11 +251,11 @@ impl GpuDfsph {
         let batch = [velocity, residual, "finish_solve"].repeat(ITERATIONS_PER_SUBMISSION);
         self.particle_passes(&mut encoder, &["reset_solve", warm, velocity_warm, residual, "finish_solve"]);
         self.particle_passes(&mut encoder, &batch);
-        let mut state = self.submit_and_read_state(encoder)?.1;
+        let mut state = self.submit_and_read_state(encoder)?.state;
         while state[1] == 0.0 {
             let mut encoder = self.encoder();
             self.particle_passes(&mut encoder, &batch);
-            state = self.submit_and_read_state(encoder)?.1;
+            state = self.submit_and_read_state(encoder)?.state;
         }
         let scale = if divergence { dt as f64 } else { 1.0 } / rho0 as f64;
         Ok((state[0] as u32, (state[2] as f64 * scale) as Real))

@@ -248,6 +248,14 @@ fn device_gpu_runs_a_scene_and_refuses_what_it_cannot_run() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("solver.method") && stderr.contains("--device cpu"), "{stderr}");
+    // `check` names what the GPU solver would refuse, without a device.
+    let emitting = TINY_SCENE.replace("end_time", "device = \"gpu\"\nend_time")
+        + "[[outflows]]\nmin = [0.5, 0.0, 0.0]\nmax = [0.6, 0.1, 0.12]\n";
+    let emitting = write_scene(dir.path(), "outflow.toml", &emitting);
+    let o = meniscus(&["check", &emitting]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("outflows") && stderr.contains("--device cpu"), "{stderr}");
     let device = write_scene(dir.path(), "bad.toml", &TINY_SCENE.replace("end_time", "device = \"tpu\"\nend_time"));
     let o = meniscus(&["check", &device]);
     let stderr = String::from_utf8_lossy(&o.stderr);

@@ -17,12 +17,17 @@ pub fn run(args: &CheckArgs) -> CommandResult {
     let scene = load_scene(&args.scene).map_err(input_error)?;
     print_warnings(&args.scene, &scene.warnings);
     let world = World::new(scene.world.clone()).map_err(|e| input_error(anyhow::anyhow!("{}: {e}", args.scene)))?;
+    // What the GPU solver would refuse (without opening a device: the check runs anywhere).
+    if scene.world.device == meniscus_sph::ComputeDevice::Gpu {
+        meniscus_gpu::check_supported(&scene.world).map_err(|e| input_error(anyhow::anyhow!("{}: {e}", args.scene)))?;
+    }
     println!(
-        "{}: ok — {} particles of radius {} m, solver {}, {} s at {} frames/s",
+        "{}: ok — {} particles of radius {} m, solver {} on the {}, {} s at {} frames/s",
         args.scene,
         world.particle_count(),
         scene.world.particle_radius,
         world.solver_name(),
+        scene.world.device.name(),
         scene.end_time,
         scene.fps
     );
