@@ -109,7 +109,8 @@ pub fn run(args: &RenderArgs) -> CommandResult {
     meniscus_io::video::prepare_sequence_dir(&args.out)
         .with_context(|| format!("cannot prepare output folder {}", args.out.display()))
         .map_err(failure)?;
-    let world = World::new(scene.world.clone()).map_err(|e| input_error(anyhow!("{}: {e}", args.scene)))?;
+    let mut world = World::new(scene.world.clone()).map_err(|e| input_error(anyhow!("{}: {e}", args.scene)))?;
+    super::attach_device(&mut world).map_err(|e| input_error(anyhow!("{}: {e}", args.scene)))?;
     let mut renderer = HeadlessRenderer::new(args.width, args.height).map_err(failure)?;
     // Solid meshes once; each frame's poses move the moving ones.
     renderer.set_solids(&world.initial_solid_meshes());
