@@ -80,19 +80,8 @@ fn finish_solve(@builtin(local_invocation_index) t: u32) {
     if solve_stopped(t) {
         return;
     }
-    var v = vec4f(0.0);
-    for (var k = t; k < p.counts.w; k += WG) {
-        v = combine(v, partials[k]);
-    }
-    red[t] = v;
-    for (var s = WG / 2u; s > 0u; s >>= 1u) {
-        workgroupBarrier();
-        if t < s {
-            red[t] = combine(red[t], red[t + s]);
-        }
-    }
+    reduce_partials(t);
     if t == 0u {
-        partials[p.counts.w] = red[0];
         var state = partials[solve_state_index()];
         // The first residual comes after the warm start, before any iteration.
         let iterations = select(0.0, state.x + 1.0, state.w == 1.0);
@@ -124,20 +113,17 @@ fn reduce_workgroup(t: u32, wgi: u32, value: vec4f) {
 // Combines partials[0 .. counts.w] into partials[counts.w], in one workgroup, in a fixed order.
 @compute @workgroup_size(128)
 fn finish(@builtin(local_invocation_index) t: u32) {
+    reduce_partials(t);
+}
+
+// Combines partials[0 .. counts.w] into partials[counts.w] (and red[0]), each invocation a fixed stride of them,
+// then the workgroup's tree; every invocation of the single workgroup must call it.
+fn reduce_partials(t: u32) {
     var v = vec4f(0.0);
     for (var k = t; k < p.counts.w; k += WG) {
         v = combine(v, partials[k]);
     }
-    red[t] = v;
-    for (var s = WG / 2u; s > 0u; s >>= 1u) {
-        workgroupBarrier();
-        if t < s {
-            red[t] = combine(red[t], red[t + s]);
-        }
-    }
-    if t == 0u {
-        partials[p.counts.w] = red[0];
-    }
+    reduce_workgroup(t, p.counts.w, v);
 }
 
 // Step 1: ρᵢ = m W(0) + Σⱼ m Wᵢⱼ + Σᵦ ψᵦ Wᵢᵦ; αᵢ = 1/(|Σⱼ m∇Wᵢⱼ + Σᵦ ψᵦ∇Wᵢᵦ|² + Σⱼ |m∇Wᵢⱼ|²); the pressure reset.
@@ -291,42 +277,42 @@ fn warm_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
     warm[i].y = 0.0;
 }
 
+// One velocity pass of a solve (the constant-density one when `density`, at Δt, else the divergence-free one at
+// Δt_prev); `accumulate` adds κ̃ᵢ to the next step's warm start (the iterations, not the warm start itself).
+fn velocity_pass(wg: vec3u, t: u32, density: bool, accumulate: bool) {
+    if solve_stopped(t) {
+        return;
+    }
+    let i = flat_workgroup(wg) * WG + t;
+    if i >= p.dims_n.w {
+        return;
+    }
+    let k = velocity_update(i, select(p.fluid.w, p.fluid.z, density));
+    if accumulate && density {
+        warm[i].y += k;
+    } else if accumulate {
+        warm[i].x += k;
+    }
+}
+
 @compute @workgroup_size(128)
 fn velocity_warm_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
-    let i = flat_workgroup(wg) * WG + t;
-    if i < p.dims_n.w {
-        velocity_update(i, p.fluid.w);
-    }
+    velocity_pass(wg, t, false, false);
 }
 
 @compute @workgroup_size(128)
 fn velocity_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
-    if solve_stopped(t) {
-        return;
-    }
-    let i = flat_workgroup(wg) * WG + t;
-    if i < p.dims_n.w {
-        warm[i].x += velocity_update(i, p.fluid.w);
-    }
+    velocity_pass(wg, t, false, true);
 }
 
 @compute @workgroup_size(128)
 fn velocity_warm_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
-    let i = flat_workgroup(wg) * WG + t;
-    if i < p.dims_n.w {
-        velocity_update(i, p.fluid.z);
-    }
+    velocity_pass(wg, t, true, false);
 }
 
 @compute @workgroup_size(128)
 fn velocity_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
-    if solve_stopped(t) {
-        return;
-    }
-    let i = flat_workgroup(wg) * WG + t;
-    if i < p.dims_n.w {
-        warm[i].y += velocity_update(i, p.fluid.z);
-    }
+    velocity_pass(wg, t, true, true);
 }
 
 // Morris et al. 1997 no-slip factor β = min(1.5, 1 + d_B/d_A) (see `boundary/morris.rs`).
