@@ -112,7 +112,7 @@ impl GpuDevice {
 
     /// The most fluid particles this device holds: the largest per-particle buffer binding (each half of the
     /// neighbour list, 128 bytes a particle) must fit `max_storage_buffer_binding_size` and `max_buffer_size`.
-    /// (Device memory is not checked: a step needs about 480 bytes a particle.)
+    /// (Device memory is not checked: the per-particle buffers add up to 396 bytes a particle.)
     pub fn particle_capacity(&self) -> u64 {
         self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size) / BYTES_PER_PARTICLE
     }

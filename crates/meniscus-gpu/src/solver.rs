@@ -12,20 +12,16 @@ use crate::context::GpuDevice;
 use crate::layout::{Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
 use crate::pipelines::Pipelines;
 use meniscus_sph::boundary::BoundaryParticles;
+use meniscus_sph::boundary::wall_tables::FRICTION_EPS;
 use meniscus_sph::particles::FluidParticles;
+use meniscus_sph::solver::dfsph_bender2017::MIN_NEIGHBORS_FOR_DIVERGENCE;
 use meniscus_sph::solver::{Environment, FluidNeighbors, Solver, StepReport, clock_to_f32s, f32s_to_clock};
 use meniscus_sph::stats::ParticleScan;
 use meniscus_sph::{DfsphParams, Real, Vec3, WorldConfig};
 
-/// Fewest fluid + boundary neighbours for the divergence solve (as `MIN_NEIGHBORS_FOR_DIVERGENCE` on the CPU).
-const MIN_NEIGHBORS_FOR_DIVERGENCE: u32 = 20;
-
 /// Solve iterations recorded per submission: the GPU stops the solve itself (`finish_solve`), so iterations past
 /// the stopping point cost a flag test each, and the host waits once per batch instead of once per iteration.
 const ITERATIONS_PER_SUBMISSION: usize = 3;
-
-/// The CPU solver's friction regularisation ε (`boundary::wall_tables::FRICTION_EPS`).
-const FRICTION_EPS: Real = 0.01;
 
 /// What one submission reads back: the reduced value, the running solve's state (iterations, stopped, mean
 /// residual, started) and the fault flags (`dfsph.wgsl`).
@@ -103,7 +99,7 @@ impl GpuDfsph {
         let params = Params {
             origin_inv_cell: grid.origin.extend(grid.inv_cell).to_array(),
             dims_n: [grid.dims[0], grid.dims[1], grid.dims[2], n as u32],
-            counts: [binned.pos_psi.len() as u32, max_dim, MIN_NEIGHBORS_FOR_DIVERGENCE, groups.0 * groups.1],
+            counts: [binned.pos_psi.len() as u32, max_dim, MIN_NEIGHBORS_FOR_DIVERGENCE as u32, groups.0 * groups.1],
             kernel: [h, 1.0 / h, 8.0 / (pi * h * h * h), 48.0 / (pi * h * h * h)],
             fluid: [particles.mass, config.fluid.rest_density, 0.0, 0.0],
             viscous: [0.0, 0.0, 0.0, FRICTION_EPS * h * h],
@@ -380,11 +376,13 @@ impl GpuDfsph {
         self.sort_passes(&mut encoder);
         self.particle_passes(&mut encoder, &["densities", "neighbor_counts"]);
         self.gpu.queue.submit([encoder.finish()]);
-        let now = self.download()?;
         let b = &self.buffers;
-        let raw: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&self.read_buffers(&[(&b.acc, b.n as u64 * 16)])?[0]);
-        let counts = raw.iter().map(|a| a.map(|c| c as u32)).collect();
-        Ok((now.positions, counts))
+        let v4 = b.n as u64 * 16;
+        let parts = self.read_buffers(&[(&b.pos, v4), (&b.acc, v4)])?;
+        let x: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&parts[0]);
+        let raw: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&parts[1]);
+        let positions = x.iter().map(|e| Vec3::new(e[0], e[1], e[2])).collect();
+        Ok((positions, raw.iter().map(|a| a.map(|c| c as u32)).collect()))
     }
 }
 

@@ -5,19 +5,12 @@
 //! at t = 0.5 s (the built-in tank's end wall stops it at 0.45 s); lavapipe steps it in CI.
 //! These tests FAIL when no adapter is found, unless `MENISCUS_SKIP_GPU_TESTS=1` is set.
 
+mod support;
 use meniscus_sph::{ComputeDevice, Real, SolverConfig, Vec3, World, WorldConfig};
 use std::time::Instant;
 
 /// Column width a of the built-in dam break (m).
 const A: Real = 0.25;
-
-fn skip() -> bool {
-    let skip = std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1");
-    if skip {
-        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
-    }
-    skip
-}
 
 fn config() -> WorldConfig {
     let mut c = meniscus_io::load_scene("dam_break").unwrap().world;
@@ -70,7 +63,7 @@ fn bits(world: &World) -> Vec<[u32; 3]> {
 
 #[test]
 fn the_gpu_dam_break_follows_the_cpu_one() {
-    if skip() {
+    if support::skip_without_gpu() {
         return;
     }
     let config = config();
@@ -89,7 +82,7 @@ fn the_gpu_dam_break_follows_the_cpu_one() {
 
 #[test]
 fn gpu_runs_repeat_bit_for_bit_and_continue_from_checkpoints() {
-    if skip() {
+    if support::skip_without_gpu() {
         return;
     }
     let config = config();

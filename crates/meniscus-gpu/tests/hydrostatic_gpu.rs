@@ -11,14 +11,14 @@
 
 #[path = "../../meniscus-sph/tests/common/mod.rs"]
 mod common;
+mod support;
 
 use common::hydrostatic::hydrostatic_tank;
 use meniscus_sph::BoundaryModel;
 
 #[test]
 fn hydrostatic_pressure_matches_rho_g_depth_on_the_gpu() {
-    if std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
-        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
+    if support::skip_without_gpu() {
         return;
     }
     let footprint = (0.12, 0.1);

@@ -2,9 +2,11 @@
 //! particles and on a lattice whose spacing puts many pairs at exactly h.
 //! These tests FAIL when no adapter is found, unless `MENISCUS_SKIP_GPU_TESTS=1` is set.
 
+mod support;
 use meniscus_gpu::GpuDfsph;
 use meniscus_sph::boundary::BoundaryParticles;
 use meniscus_sph::kernels::CubicSpline;
+use meniscus_sph::neighbors::brute_force_neighbors;
 use meniscus_sph::particles::FluidParticles;
 use meniscus_sph::{Aabb, DfsphParams, Real, Vec3, WorldConfig};
 
@@ -17,17 +19,12 @@ fn config(container: Aabb, r: Real) -> WorldConfig {
     c
 }
 
-/// Brute-force counts: fluid pairs within h (self excluded) and boundary particles within h.
+/// Brute-force counts (`meniscus_sph::neighbors::brute_force_neighbors`, the CPU search's oracle): fluid pairs
+/// within h (self excluded) and boundary particles within h.
 fn brute_force(x: &[Vec3], boundary: &[Vec3], h: Real) -> Vec<[u32; 2]> {
-    let h2 = h * h;
-    x.iter()
-        .enumerate()
-        .map(|(i, &p)| {
-            let fluid = x.iter().enumerate().filter(|&(j, &q)| j != i && (p - q).length_squared() <= h2).count();
-            let walls = boundary.iter().filter(|&&q| (p - q).length_squared() <= h2).count();
-            [fluid as u32, walls as u32]
-        })
-        .collect()
+    let fluid = brute_force_neighbors(x, x, h, true);
+    let walls = brute_force_neighbors(boundary, x, h, false);
+    fluid.iter().zip(&walls).map(|(f, w)| [f.len() as u32, w.len() as u32]).collect()
 }
 
 fn gpu_counts(config: &WorldConfig, positions: Vec<Vec3>) -> (Vec<Vec3>, Vec<[u32; 4]>, Vec<Vec3>) {
@@ -60,8 +57,7 @@ fn random_points(n: usize, container: &Aabb, seed: u64) -> Vec<Vec3> {
 }
 
 fn check(config: &WorldConfig, positions: Vec<Vec3>) {
-    if std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
-        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
+    if support::skip_without_gpu() {
         return;
     }
     let n = positions.len();
@@ -111,8 +107,7 @@ fn a_lattice_with_pairs_at_exactly_h_finds_them() {
 
 #[test]
 fn a_clump_beyond_the_neighbour_lists_stops_the_run_with_the_reason() {
-    if std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
-        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
+    if support::skip_without_gpu() {
         return;
     }
     // 100 particles within one radius of a point: each has 99 neighbours, more than the 64 the GPU lists.

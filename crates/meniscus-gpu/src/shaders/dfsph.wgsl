@@ -201,27 +201,10 @@ fn density_rate(i: u32) -> f32 {
     return rate;
 }
 
-// Divergence-free solve residual: Dρᵢ/Dt (0 with fewer than `counts.z` neighbours), κ̃ᵢ = residual αᵢ / Δt_prev.
-@compute @workgroup_size(128)
-fn residual_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
-    if solve_stopped(t) {
-        return;
-    }
-    let wgi = flat_workgroup(wg);
-    let i = wgi * WG + t;
-    var value = 0.0;
-    if i < p.dims_n.w {
-        if dens[i].y >= f32(p.counts.z) {
-            value = max(density_rate(i), 0.0);
-        }
-        dens[i].w = value * site[i].w / p.fluid.w;
-    }
-    reduce_workgroup(t, wgi, vec4f(value, 0.0, 0.0, 0.0));
-}
-
-// Constant-density solve residual: ρ*ᵢ − ρ₀ with ρ*ᵢ = ρᵢ + Δt Dρᵢ/Dt, κ̃ᵢ = residual αᵢ / Δt².
-@compute @workgroup_size(128)
-fn residual_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+// One residual pass of a solve, reduced (Σ) into partials. Divergence-free: Dρᵢ/Dt (0 with fewer than `counts.z`
+// neighbours), κ̃ᵢ = residual αᵢ / Δt_prev. Constant density (`density`): ρ*ᵢ − ρ₀ with ρ*ᵢ = ρᵢ + Δt Dρᵢ/Dt,
+// κ̃ᵢ = residual αᵢ / Δt². Only compression counts (residuals clamp at 0).
+fn residual_pass(wg: vec3u, t: u32, density: bool) {
     if solve_stopped(t) {
         return;
     }
@@ -230,10 +213,27 @@ fn residual_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_
     var value = 0.0;
     if i < p.dims_n.w {
         let dt = p.fluid.z;
-        value = max(dens[i].x + dt * density_rate(i) - p.fluid.y, 0.0);
-        dens[i].w = value * site[i].w / (dt * dt);
+        if density {
+            value = max(dens[i].x + dt * density_rate(i) - p.fluid.y, 0.0);
+            dens[i].w = value * site[i].w / (dt * dt);
+        } else {
+            if dens[i].y >= f32(p.counts.z) {
+                value = max(density_rate(i), 0.0);
+            }
+            dens[i].w = value * site[i].w / p.fluid.w;
+        }
     }
     reduce_workgroup(t, wgi, vec4f(value, 0.0, 0.0, 0.0));
+}
+
+@compute @workgroup_size(128)
+fn residual_divergence(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    residual_pass(wg, t, false);
+}
+
+@compute @workgroup_size(128)
+fn residual_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
+    residual_pass(wg, t, true);
 }
 
 // vᵢ −= Δt (κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ + Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ); the pressure gains κ̃ᵢ ρᵢ². Returns κ̃ᵢ.

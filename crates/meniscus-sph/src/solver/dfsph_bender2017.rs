@@ -36,7 +36,7 @@ use wide::f32x4;
 
 /// Particles with fewer neighbours (fluid + boundary) are treated as free-surface particles by the divergence
 /// solve, whose density-rate estimate is unreliable there (as in SPlisHSPlasH, 20 in 3D).
-const MIN_NEIGHBORS_FOR_DIVERGENCE: usize = 20;
+pub const MIN_NEIGHBORS_FOR_DIVERGENCE: usize = 20;
 
 /// Fraction of last step's divergence stiffness used as this step's initial guess (damped: the velocity
 /// divergence changes sign from step to step more than the pressure does).
