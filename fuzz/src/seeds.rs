@@ -184,7 +184,7 @@ fn sample_checkpoints() -> Vec<Vec<u8>> {
             bodies: vec![meniscus_sph::BodyState::default()],
         }),
         emission: meniscus_sph::EmissionState {
-            progress: vec![meniscus_sph::emitter::EmitterProgress { extruded: 0.25, layers: 13 }],
+            progress: vec![meniscus_sph::EmitterProgress { extruded: 0.25, layers: 13 }],
             emitted_total: 195,
             removed_total: 12,
             full_warned: false,

@@ -20,7 +20,7 @@ mod solver;
 pub use context::GpuDevice;
 pub use solver::GpuDfsph;
 
-use meniscus_sph::solver::Solver;
+use meniscus_sph::backend::Solver;
 use meniscus_sph::{BoundaryModel, SolverConfig, World, WorldConfig};
 
 /// Why the GPU solver cannot run.

@@ -11,12 +11,12 @@ use crate::buffers::{DeviceBuffers, Sizes, read_mapped};
 use crate::context::GpuDevice;
 use crate::layout::{Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
 use crate::pipelines::Pipelines;
-use meniscus_sph::boundary::BoundaryParticles;
-use meniscus_sph::boundary::wall_tables::FRICTION_EPS;
-use meniscus_sph::particles::FluidParticles;
-use meniscus_sph::solver::dfsph_bender2017::MIN_NEIGHBORS_FOR_DIVERGENCE;
-use meniscus_sph::solver::{Environment, FluidNeighbors, Solver, StepReport};
-use meniscus_sph::stats::ParticleScan;
+use meniscus_sph::FluidParticles;
+use meniscus_sph::backend::BoundaryParticles;
+use meniscus_sph::backend::FRICTION_EPS;
+use meniscus_sph::backend::MIN_NEIGHBORS_FOR_DIVERGENCE;
+use meniscus_sph::backend::ParticleScan;
+use meniscus_sph::backend::{Environment, FluidNeighbors, Solver, StepReport};
 use meniscus_sph::{DfsphParams, DfsphState, Real, SolverState, Vec3, WorldConfig};
 
 /// Solve iterations recorded per submission: the GPU stops the solve itself (`finish_solve`), so iterations past
@@ -43,7 +43,7 @@ pub struct GpuDfsph {
     particle_radius: Real,
     mass: Real,
     lattice_sum: Real,
-    /// 1 / the lattice's shear response ([`meniscus_sph::solver::nonpressure::lattice_shear_response`]).
+    /// 1 / the lattice's shear response ([`meniscus_sph::backend::lattice_shear_response`]).
     viscosity_scale: Real,
     /// Workgroups (x, y) of the particle passes and of the per-cell pass.
     groups: (u32, u32),
@@ -94,7 +94,7 @@ impl GpuDfsph {
         };
         let buffers = DeviceBuffers::new(&gpu, &pipelines, sizes);
         let kernel = meniscus_sph::kernels::CubicSpline::new(h);
-        let viscosity_scale = 1.0 / meniscus_sph::solver::nonpressure::lattice_shear_response(&kernel, r);
+        let viscosity_scale = 1.0 / meniscus_sph::backend::lattice_shear_response(&kernel, r);
         let pi = std::f32::consts::PI;
         let params = Params {
             origin_inv_cell: grid.origin.extend(grid.inv_cell).to_array(),

@@ -4,10 +4,10 @@
 
 mod support;
 use meniscus_gpu::GpuDfsph;
-use meniscus_sph::boundary::BoundaryParticles;
+use meniscus_sph::FluidParticles;
+use meniscus_sph::backend::BoundaryParticles;
+use meniscus_sph::backend::brute_force_neighbors;
 use meniscus_sph::kernels::CubicSpline;
-use meniscus_sph::neighbors::brute_force_neighbors;
-use meniscus_sph::particles::FluidParticles;
 use meniscus_sph::{Aabb, DfsphParams, Real, Vec3, WorldConfig};
 
 fn config(container: Aabb, r: Real) -> WorldConfig {
@@ -19,7 +19,7 @@ fn config(container: Aabb, r: Real) -> WorldConfig {
     c
 }
 
-/// Brute-force counts (`meniscus_sph::neighbors::brute_force_neighbors`, the CPU search's oracle): fluid pairs
+/// Brute-force counts (`meniscus_sph::backend::brute_force_neighbors`, the CPU search's oracle): fluid pairs
 /// within h (self excluded) and boundary particles within h.
 fn brute_force(x: &[Vec3], boundary: &[Vec3], h: Real) -> Vec<[u32; 2]> {
     let fluid = brute_force_neighbors(x, x, h, true);
@@ -32,7 +32,7 @@ fn gpu_counts(config: &WorldConfig, positions: Vec<Vec3>) -> (Vec<Vec3>, Vec<[u3
     let boundary = BoundaryParticles::build(
         Some(&config.container),
         &[],
-        &meniscus_sph::boundary::sampling::SamplingParams::for_radius(r),
+        &meniscus_sph::backend::SamplingParams::for_radius(r),
         &CubicSpline::new(4.0 * r),
         1000.0,
     );

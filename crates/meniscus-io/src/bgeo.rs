@@ -115,7 +115,7 @@ pub fn write_particles_bgeo(path: &Path, frame: &Frame, compression: BgeoCompres
 /// and `type` (int: 0 spray, 1 foam, 2 bubble).
 pub(crate) fn write_diffuse_bgeo(
     path: &Path,
-    d: &meniscus_sph::diffuse_ihmsen2012::DiffuseParticles,
+    d: &meniscus_sph::DiffuseParticles,
     compression: BgeoCompression,
 ) -> io::Result<()> {
     let attributes =

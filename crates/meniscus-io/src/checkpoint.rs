@@ -18,7 +18,7 @@ mod solver_state;
 use crate::atomic::write_atomically;
 use crate::output::ParticleFormat;
 use crate::pvd::PvdEntry;
-use meniscus_sph::emitter::EmitterProgress;
+use meniscus_sph::EmitterProgress;
 use meniscus_sph::{EmissionState, Real, Vec3, WorldConfig, WorldState};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};

@@ -8,8 +8,8 @@
 //! before it. Written atomically; a file that does not verify is rebuilt (and rewritten), never trusted.
 
 use crate::atomic::write_atomically;
-use meniscus_sph::boundary::static_maps::{MapRequest, StaticMaps, map_context};
-use meniscus_sph::boundary::volume_map::{MapData, VolumeMap};
+use meniscus_sph::maps::{MapData, VolumeMap};
+use meniscus_sph::maps::{MapRequest, StaticMaps, map_context};
 use meniscus_sph::{ConfigError, Real, Vec3, World, WorldConfig};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};

@@ -4,8 +4,8 @@
 use crate::bgeo::{BgeoCompression, write_particles_bgeo};
 use crate::pvd::{PvdCollection, PvdEntry};
 use crate::{ply, vtu};
+use meniscus_sph::DiffuseParticles;
 use meniscus_sph::Frame;
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParticles;
 use std::io;
 use std::path::{Path, PathBuf};
 

@@ -31,11 +31,7 @@ pub fn write_particles_ply(path: &Path, frame: &Frame) -> io::Result<()> {
 
 /// Writes diffuse particles as a binary PLY point cloud, atomically: `x y z vx vy vz lifetime` (float) and
 /// `type` (uchar: 0 spray, 1 foam, 2 bubble).
-pub fn write_diffuse_ply(
-    path: &Path,
-    time: f64,
-    d: &meniscus_sph::diffuse_ihmsen2012::DiffuseParticles,
-) -> io::Result<()> {
+pub fn write_diffuse_ply(path: &Path, time: f64, d: &meniscus_sph::DiffuseParticles) -> io::Result<()> {
     write_atomically(path, |w| {
         write!(
             w,

@@ -7,7 +7,7 @@
 //! log with [`PoseLog::resume`].
 
 use crate::csv_log::CsvLog;
-use meniscus_sph::boundary::SolidPose;
+use meniscus_sph::SolidPose;
 use meniscus_sph::{Real, TriangleMesh};
 use meniscus_surface::TriMesh;
 use std::io;

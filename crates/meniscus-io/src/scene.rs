@@ -3,8 +3,8 @@
 
 use crate::builtin::{BUILTIN_SCENES, builtin_scene};
 use crate::scene_error::{SceneError, at_key, from_toml_error};
-use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParams;
+use meniscus_sph::DEFAULT_MAX_PARTICLES;
+use meniscus_sph::DiffuseParams;
 use meniscus_sph::{
     Aabb, BoundaryModel, ComputeDevice, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties,
     Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscositySolver, WorldConfig,

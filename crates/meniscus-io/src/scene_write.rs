@@ -5,11 +5,11 @@
 //! [`WorldConfig`]: meniscus_sph::WorldConfig
 
 use crate::scene::{FORMAT_VERSION, Scene};
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParams;
-use meniscus_sph::rigid::{Interpolation, Motion};
+use meniscus_sph::DiffuseParams;
 use meniscus_sph::{
     Aabb, EmitterShape, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, TriangleMesh, Vec3, WorldConfig,
 };
+use meniscus_sph::{Interpolation, Motion};
 use std::fmt::Write;
 
 /// A float as TOML: shortest text that reads back to the same `f32`, always with a `.` or exponent.

@@ -41,7 +41,7 @@
 
 use crate::scene::Scene;
 use crate::scene_error::{Location, SceneError};
-use meniscus_sph::config::DEFAULT_MAX_PARTICLES;
+use meniscus_sph::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::{
     Aabb, BoundaryModel, DfsphParams, FluidProperties, Muller2003Params, Real, Solid, SolidMotion, SolidShape,
     SolverConfig, TimeStepParams, Transform, Vec3, ViscositySolver, VolumeMapParams, WorldConfig,

@@ -4,7 +4,7 @@
 //! (and other raw-appended or ASCII VTU files with Float32/Float64 points).
 
 use crate::atomic::write_atomically;
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParticles;
+use meniscus_sph::DiffuseParticles;
 use meniscus_sph::{Frame, Vec3};
 use std::io::{self, Write};
 use std::path::Path;

@@ -6,7 +6,7 @@
 
 use crate::read_error::{FileReadError, read_and_parse};
 use crate::vtu::{attribute, find};
-use meniscus_sph::diffuse_ihmsen2012::{DiffuseKind, DiffuseParticles};
+use meniscus_sph::{DiffuseKind, DiffuseParticles};
 use meniscus_sph::{Frame, Real, TriangleMesh, Vec3};
 use std::path::Path;
 

@@ -15,7 +15,7 @@
 //! reported. About three minutes in release mode on 2 cores.
 
 use meniscus_io::{BUILTIN_SCENES, load_scene};
-use meniscus_sph::compression::CompressionWatch;
+use meniscus_sph::CompressionWatch;
 use meniscus_sph::{SolidMotion, TriangleMesh, World};
 use std::time::Instant;
 

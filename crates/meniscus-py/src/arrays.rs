@@ -1,7 +1,7 @@
 //! The numpy arrays behind `World.positions`, `.velocities`, `.density` and `.pressure`.
 //!
 //! The simulation's own buffers cannot be lent to numpy: every step reorders the particles into cell order by
-//! writing a second buffer and swapping the two (`meniscus_sph::particles::permute_into`), and emitters or
+//! writing a second buffer and swapping the two (`permute_into`, internal to `meniscus-sph`), and emitters or
 //! outflows reallocate them, so a view straight into them would point at stale or freed memory after the next
 //! step. Instead each field that Python has asked for gets one read-only numpy array owned by the `World`,
 //! created on first access and overwritten in place (one copy of the field) at the end of every `step`,
@@ -9,7 +9,7 @@
 //! field never read costs nothing per step. When the particle count changes the array is replaced by a new
 //! one on the next access, and the old one keeps its last values.
 
-use meniscus_sph::{Real, Vec3, particles::FluidParticles};
+use meniscus_sph::{FluidParticles, Real, Vec3};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

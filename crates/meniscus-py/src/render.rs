@@ -9,7 +9,7 @@ use meniscus_render::{
     Camera, ColorField, ColorMap, HeadlessRenderer, OrbitCamera, RenderMode, RenderSettings, SceneView,
     SurfaceMeshView, camera_spec,
 };
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParticles;
+use meniscus_sph::DiffuseParticles;
 use meniscus_sph::{Aabb, Frame, Real, Vec3};
 use numpy::{PyArray3, PyArrayMethods};
 use pyo3::exceptions::PyRuntimeError;

@@ -7,9 +7,9 @@
 
 use glam::Vec3;
 use meniscus_render::{Camera, HeadlessRenderer, OrbitCamera, RenderSettings, SceneView};
-use meniscus_sph::boundary::SolidPose;
-use meniscus_sph::boundary::primitives::{box_mesh, sphere_mesh};
+use meniscus_sph::SolidPose;
 use meniscus_sph::{Aabb, Frame, TriangleMesh};
+use meniscus_sph::{box_mesh, sphere_mesh};
 use std::time::Instant;
 
 /// `n` particles on a jittered lattice filling the lower part of a 1 × 0.6 × 0.4 m tank, with a swirl

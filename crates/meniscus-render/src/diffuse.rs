@@ -4,7 +4,7 @@
 use crate::buffers::GrowBuffer;
 use crate::pipeline::{Fragment, PipelineTargets, Spec, Target, lit_shader};
 use crate::renderer::RenderStats;
-use meniscus_sph::diffuse_ihmsen2012::{DiffuseKind, DiffuseParticles};
+use meniscus_sph::{DiffuseKind, DiffuseParticles};
 
 /// Instance data: xyz position (m), the kind (0 spray, 1 foam, 2 bubble), and the opacity factor (0..1).
 pub(crate) type Instance = [f32; 5];

@@ -19,7 +19,7 @@ use crate::solids::SolidPass;
 use crate::stage::StagePass;
 use crate::surface::{SurfaceMeshView, SurfacePass};
 use crate::targets::SizedTargets;
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParticles;
+use meniscus_sph::DiffuseParticles;
 use meniscus_sph::{Aabb, Frame, TriangleMesh};
 
 /// What one frame cost. Reset at the start of every [`Renderer::encode`].

@@ -2,8 +2,8 @@
 //! normals), and solid poses turned into model and normal matrices.
 
 use glam::{Mat3, Mat4, Quat, Vec3};
+use meniscus_sph::SolidPose;
 use meniscus_sph::TriangleMesh;
-use meniscus_sph::boundary::SolidPose;
 
 /// Interleaved vertex: position (m) then unit normal.
 pub(crate) type SolidVertex = [f32; 6];
@@ -140,7 +140,7 @@ mod tests {
     use super::*;
 
     fn unit_box() -> TriangleMesh {
-        meniscus_sph::boundary::primitives::box_mesh(Vec3::splat(0.5))
+        meniscus_sph::box_mesh(Vec3::splat(0.5))
     }
 
     fn pose(index: usize, rotation: Quat, translation: Vec3) -> SolidPose {
@@ -166,7 +166,7 @@ mod tests {
     #[test]
     fn a_finely_tessellated_sphere_gets_smooth_radial_normals() {
         let r = 0.3;
-        let mesh = meniscus_sph::boundary::primitives::sphere_mesh(r, 0.02);
+        let mesh = meniscus_sph::sphere_mesh(r, 0.02);
         let mut v = Vec::new();
         shaded_vertices(&mesh, &mut v);
         let worst = v
@@ -197,7 +197,7 @@ mod tests {
         let p = pose(0, q, t);
         let m = pose_matrix(&p);
         for x in [Vec3::ZERO, Vec3::X, Vec3::new(0.2, -0.7, 1.3)] {
-            let expected = meniscus_sph::rigid::Pose { rotation: q, translation: t }.apply(x);
+            let expected = meniscus_sph::Pose { rotation: q, translation: t }.apply(x);
             assert!((m.transform_point3(x) - expected).length() < 1e-5);
         }
     }

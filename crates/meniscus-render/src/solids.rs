@@ -11,8 +11,8 @@ use crate::buffers::GrowBuffer;
 use crate::pipeline::{Fragment, PipelineTargets, Spec, Target, lit_shader};
 use crate::renderer::RenderStats;
 use crate::solid_mesh::{SolidInstance, SolidVertex, instances_for, shaded_vertices};
+use meniscus_sph::SolidPose;
 use meniscus_sph::TriangleMesh;
-use meniscus_sph::boundary::SolidPose;
 use std::ops::Range;
 
 /// Pipeline, the shared mesh buffer and the per-solid transforms.

@@ -5,8 +5,8 @@
 
 use glam::{Quat, Vec3};
 use meniscus_render::{Camera, ColorRange, HeadlessRenderer, OrbitCamera, RenderSettings, RgbaImage, SceneView};
-use meniscus_sph::boundary::SolidPose;
-use meniscus_sph::boundary::primitives::box_mesh;
+use meniscus_sph::SolidPose;
+use meniscus_sph::box_mesh;
 use meniscus_sph::{Aabb, Frame, TriangleMesh, World};
 use std::sync::{Mutex, MutexGuard, OnceLock};
 

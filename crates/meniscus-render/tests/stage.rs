@@ -10,9 +10,9 @@ use meniscus_render::{
     Camera, CameraMatrices, HeadlessRenderer, OrbitCamera, RenderMode, RenderSettings, RgbaImage, SceneView,
     SurfaceMeshView,
 };
-use meniscus_sph::boundary::primitives::box_mesh;
-use meniscus_sph::diffuse_ihmsen2012::{DiffuseKind, DiffuseParticles};
+use meniscus_sph::box_mesh;
 use meniscus_sph::{Aabb, Frame};
+use meniscus_sph::{DiffuseKind, DiffuseParticles};
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
 const W: u32 = 400;

@@ -102,7 +102,7 @@ fn main() {
 /// `WALL_REGIONS=1`: runs to `until` and reports, over every 20th step, how the particles' container-wall sums
 /// were found (none near, face table, edge table, exact lattice query).
 fn wall_regions(world: &mut World, until: Real, radius: Real) {
-    use meniscus_sph::boundary::{BoundaryParticles, sampling::SamplingParams};
+    use meniscus_sph::backend::{BoundaryParticles, SamplingParams};
     let h = 4.0 * radius;
     let container = world.config().container;
     let kernel = meniscus_sph::kernels::CubicSpline::new(h);

@@ -1,8 +1,8 @@
 //! Builds the volume map of a box container seen from inside and prints the time of each phase:
 //! `cargo run --release -p meniscus-sph --example volume_map_build -- <lx> <ly> <lz> <r>` (m).
-use meniscus_sph::boundary::primitives::box_mesh;
-use meniscus_sph::boundary::static_maps::map_context;
-use meniscus_sph::boundary::volume_map::{DEFAULT_SPACING_IN_SUPPORTS, VolumeMap};
+use meniscus_sph::box_mesh;
+use meniscus_sph::maps::map_context;
+use meniscus_sph::maps::{DEFAULT_SPACING_IN_SUPPORTS, VolumeMap};
 use meniscus_sph::{Real, Vec3};
 
 fn main() {

@@ -18,17 +18,17 @@
 use crate::{Real, SolverConfig, TimeStepParams};
 
 /// Length of the averaging window (s of simulated time).
-pub const WINDOW: f64 = 0.1;
+pub(crate) const WINDOW: f64 = 0.1;
 /// A window whose mean compression exceeds this (a fraction: 0.03 = 3 %) raises a [`SimWarning`], once a run.
-pub const WARN_COMPRESSION: Real = 0.03;
+pub(crate) const WARN_COMPRESSION: Real = 0.03;
 /// A window whose mean compression exceeds this (0.5 = 50 %) stops the run with
 /// [`crate::SimError::SustainedCompression`].
-pub const STOP_COMPRESSION: Real = 0.5;
+pub(crate) const STOP_COMPRESSION: Real = 0.5;
 
 /// Something a run should tell its user although it goes on.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum SimWarning {
-    /// The mean compression stayed above [`WARN_COMPRESSION`] over a window.
+    /// The mean compression stayed above 3 % (`WARN_COMPRESSION`) over a window.
     #[error(
         "the fluid stays compressed: mean compression {:.1} % over t = {from:.3}-{to:.3} s (a liquid should stay \
          below {:.0} %); pressures, volume and water level are off by as much. {advice}",
@@ -74,7 +74,7 @@ pub struct ClosedWindow {
     pub max_speed: Real,
 }
 
-/// Time-weighted average of the per-step mean compression over consecutive windows of [`WINDOW`] s.
+/// Time-weighted average of the per-step mean compression over consecutive windows of 0.1 s (`WINDOW`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct CompressionWatch {
     start: f64,
@@ -115,7 +115,7 @@ impl CompressionWatch {
 
 /// What to change in a scene with `solver` and `time_step` against sustained compression, naming the scene
 /// keys, for flows up to `max_speed` (m/s).
-pub fn advice(solver: &SolverConfig, time_step: &TimeStepParams, max_speed: Real) -> String {
+pub(crate) fn advice(solver: &SolverConfig, time_step: &TimeStepParams, max_speed: Real) -> String {
     let max_dt = time_step.max_dt;
     match *solver {
         SolverConfig::Muller2003(p) => {

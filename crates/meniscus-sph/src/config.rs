@@ -20,7 +20,7 @@ pub struct WorldConfig {
     /// The container box the fluid lives in (m). Its faces are solid walls, except on the periodic axes.
     pub container: Aabb,
     /// Periodic axes (x, y, z): along a periodic axis the container has no walls, positions wrap into
-    /// `[min, max)` and pairs interact through the minimum image (see [`crate::periodic`]). Its length must be a
+    /// `[min, max)` and pairs interact through the minimum image (see `periodic`). Its length must be a
     /// whole number of fluid lattice spacings (2 · `particle_radius`) and at least three kernel supports.
     pub periodic: [bool; 3],
     /// Material of the fluid.
@@ -28,7 +28,7 @@ pub struct WorldConfig {
     /// Axis-aligned boxes initially filled with fluid at rest (m).
     pub fluid_blocks: Vec<Aabb>,
     /// Closed meshes initially filled with fluid at rest, on a lattice of spacing 2 · `particle_radius` aligned
-    /// with each mesh (see [`crate::fluid_volume`]). Their particles are added after the blocks'.
+    /// with each mesh (see `fluid_volume`). Their particles are added after the blocks'.
     pub fluid_meshes: Vec<FluidMesh>,
     /// Fluid particles at rest given one by one (m), e.g. read from a particle file; added after the meshes'.
     pub fluid_particles: Vec<Vec3>,
@@ -42,7 +42,7 @@ pub struct WorldConfig {
     /// (Akinci et al. 2012); Müller 2003 ignores them (it only knows its penalty container walls).
     /// Fluid-block particles inside a solid, or closer than one spacing to its boundary particles, are removed.
     pub solids: Vec<Solid>,
-    /// Faces that inject fluid during the run (see [`crate::emitter`]); empty: the particle count only changes
+    /// Faces that inject fluid during the run (see `emitter`); empty: the particle count only changes
     /// through `outflows` and `domain`.
     pub emitters: Vec<Emitter>,
     /// Boxes (m) that remove every fluid particle inside them at the end of a step.
@@ -87,7 +87,7 @@ pub struct FluidProperties {
     pub viscosity: Real,
     /// Surface tension σ (N/m) against the surrounding void; 0 (the default) turns it off. Water at 20 °C:
     /// 0.0728. DFSPH only: Akinci et al. 2013 cohesion and curvature, with the paper's coefficient γ derived from σ
-    /// on the particle lattice (see [`crate::solver::surface_tension_akinci2013`]); it also limits the step to
+    /// on the particle lattice (see `surface_tension_akinci2013`); it also limits the step to
     /// the capillary step sqrt(ρ₀ Δx³ / (2π σ)).
     pub surface_tension: Real,
     /// Adhesion to the static boundary particles (dimensionless, default 0): the work of adhesion in units of the
@@ -209,7 +209,7 @@ pub enum BoundaryModel {
     /// Akinci et al. 2012 boundary particles (the container walls on their lattice, solids as shells).
     #[default]
     Particles,
-    /// Volume maps (Bender et al. 2019, [`crate::boundary::volume_map`]): the container box (seen from inside)
+    /// Volume maps (Bender et al. 2019, `volume_map`): the container box (seen from inside)
     /// and every static solid as a signed distance and boundary volume on a sparse grid.
     VolumeMaps(VolumeMapParams),
 }
@@ -574,11 +574,6 @@ impl WorldConfig {
             }
         }
         Ok(())
-    }
-
-    /// The periodic axes with their periods, or None when no axis is periodic.
-    pub fn periodicity(&self) -> Option<crate::periodic::Periodicity> {
-        crate::periodic::Periodicity::new(&self.container, self.periodic)
     }
 
     /// The speed above which a run is aborted as unstable (m/s). Without `time_step.abort_speed`, twenty

@@ -127,7 +127,7 @@ pub struct DiffuseParticles {
 
 /// The fluid as the diffuse particles see it.
 #[derive(Clone, Copy, Debug)]
-pub struct FluidView<'a> {
+pub(crate) struct FluidView<'a> {
     /// Fluid positions (m).
     pub positions: &'a [Vec3],
     /// Fluid velocities (m/s).
@@ -201,7 +201,14 @@ impl DiffuseParticles {
 
     /// One step of length `dt` (s) after the fluid's step number `step`: moves, reclassifies and ages the
     /// particles, drops the expired and escaped ones, then seeds new ones from `fluid`.
-    pub fn step(&mut self, fluid: &FluidView<'_>, kernel: &CubicSpline, step: u64, dt: Real, params: &DiffuseParams) {
+    pub(crate) fn step(
+        &mut self,
+        fluid: &FluidView<'_>,
+        kernel: &CubicSpline,
+        step: u64,
+        dt: Real,
+        params: &DiffuseParams,
+    ) {
         let h = kernel.support();
         let own;
         let search = match fluid.search {

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 /// before it is a spacing away: such a jet only emits when the fluid in front falls away). A weightless jet
 /// emits its nominal flux (+2 %, the layers at both ends, `tests/emitters.rs`); the built-in `emitter` scene's
 /// 1 m/s horizontal jet 97 % of it (1832 of 1890 particles in 2.5 s).
-pub const CLEARANCE: Real = 0.9;
+pub(crate) const CLEARANCE: Real = 0.9;
 
 /// The emission and removal bookkeeping of a world.
 #[derive(Debug, Default)]

@@ -74,8 +74,8 @@ pub enum SimError {
         /// The abort limit (m/s).
         limit: Real,
     },
-    /// The mean compression stayed above [`crate::compression::STOP_COMPRESSION`] over a window of
-    /// [`crate::compression::WINDOW`] s: the fluid is too soft for the scene and the run means nothing.
+    /// The mean compression stayed above 50 % (`STOP_COMPRESSION`) over a window of
+    /// 0.1 s (`WINDOW`): the fluid is too soft for the scene and the run means nothing.
     #[error(
         "simulation stopped at t = {time:.5} s (step {step}): the mean compression stayed at {:.1} % over \
          t = {from:.3}-{time:.3} s, beyond the {:.0} % at which nothing of the run is physical. {advice}",

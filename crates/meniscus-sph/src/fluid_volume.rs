@@ -100,7 +100,7 @@ impl FluidMesh {
 }
 
 /// Checks that every listed fluid particle position (m) is finite and inside `container`.
-pub fn validate_particles(positions: &[Vec3], container: &Aabb) -> Result<(), ConfigError> {
+pub(crate) fn validate_particles(positions: &[Vec3], container: &Aabb) -> Result<(), ConfigError> {
     let outside = positions.iter().position(|p| !p.is_finite() || !container.expanded(1e-6).contains(*p));
     match outside {
         None => Ok(()),

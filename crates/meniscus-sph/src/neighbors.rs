@@ -340,7 +340,7 @@ fn scan_cells(counts: &[AtomicU32], cell_start: &mut [u32], block_first: &mut Ve
 /// copied into one array: at 59 k particles that copy moved 6.5 MB per step). A particle is never its own
 /// neighbour.
 #[derive(Debug, Clone, Default)]
-pub struct NeighborLists {
+pub(crate) struct NeighborLists {
     offsets: Vec<u32>,
     /// Per-chunk lists, kept between rebuilds to avoid allocation.
     scratch: Vec<ChunkLists>,
@@ -379,23 +379,18 @@ struct ChunkLists {
 
 impl NeighborLists {
     /// Empty lists.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self::default()
     }
 
     /// Number of particles the lists describe.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.offsets.len().saturating_sub(1)
-    }
-
-    /// True when the lists describe no particle.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 
     /// Neighbours of particle `i`.
     #[inline]
-    pub fn of(&self, i: usize) -> &[u32] {
+    pub(crate) fn of(&self, i: usize) -> &[u32] {
         let c = i / CHUNK;
         let base = self.bases[c];
         &self.scratch[c].indices[(self.offsets[i] - base) as usize..(self.offsets[i + 1] - base) as usize]
@@ -404,18 +399,18 @@ impl NeighborLists {
     /// The CSR offsets: particle `i`'s neighbours are at `offsets()[i]..offsets()[i + 1]` of the flat index
     /// array, so per-pair data can be stored alongside.
     #[inline]
-    pub fn offsets(&self) -> &[u32] {
+    pub(crate) fn offsets(&self) -> &[u32] {
         &self.offsets
     }
 
     /// Total number of (directed) neighbour pairs.
-    pub fn total_pairs(&self) -> usize {
+    pub(crate) fn total_pairs(&self) -> usize {
         self.offsets.last().map_or(0, |&n| n as usize)
     }
 
     /// For every query point, finds the points of `grid` within `radius`, skipping `j == i` when `exclude_self`
     /// (use it when the queries are the binned points themselves).
-    pub fn rebuild(&mut self, grid: &UniformGrid, queries: &[Vec3], radius: Real, exclude_self: bool) {
+    pub(crate) fn rebuild(&mut self, grid: &UniformGrid, queries: &[Vec3], radius: Real, exclude_self: bool) {
         let chunks = queries.len().div_ceil(CHUNK);
         self.scratch.resize_with(chunks, Default::default);
         self.scratch.par_iter_mut().enumerate().for_each(|(c, chunk)| {
@@ -466,7 +461,7 @@ impl NeighborLists {
     /// Neighbour lists of the binned points themselves, indexed by sorted slot (self excluded); the neighbours
     /// of each point are in ascending slot order. The points are swept in cell order, so the row ranges of the
     /// neighbouring cells are found once per cell, not once per point.
-    pub fn rebuild_sorted(&mut self, grid: &UniformGrid, radius: Real) {
+    pub(crate) fn rebuild_sorted(&mut self, grid: &UniformGrid, radius: Real) {
         if grid.periodic.is_some() {
             return self.rebuild_sorted_periodic(grid, radius);
         }
@@ -593,20 +588,20 @@ fn spread_bits(v: u32) -> u64 {
 }
 
 /// Z-order (Morton) code of integer cell coordinates (10 bits per axis, wrapping beyond 1024 cells).
-pub fn morton_code(c: [usize; 3]) -> u64 {
+pub(crate) fn morton_code(c: [usize; 3]) -> u64 {
     spread_bits(c[0] as u32) | (spread_bits(c[1] as u32) << 1) | (spread_bits(c[2] as u32) << 2)
 }
 
 /// The permutation that sorts `positions` along the Z-order curve of `grid`'s cells: `perm[new] = old`.
 /// Applying it keeps particles that are close in space close in memory.
-pub fn z_order_permutation(grid: &UniformGrid, positions: &[Vec3]) -> Vec<u32> {
+pub(crate) fn z_order_permutation(grid: &UniformGrid, positions: &[Vec3]) -> Vec<u32> {
     let (mut keyed, mut perm) = (Vec::new(), Vec::new());
     z_order_permutation_into(grid, positions, &mut keyed, &mut perm);
     perm
 }
 
 /// [`z_order_permutation`] into reused buffers: `keyed` is scratch, `perm` receives the permutation.
-pub fn z_order_permutation_into(
+pub(crate) fn z_order_permutation_into(
     grid: &UniformGrid,
     positions: &[Vec3],
     keyed: &mut Vec<(u64, u32)>,

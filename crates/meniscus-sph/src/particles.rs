@@ -73,7 +73,7 @@ impl FluidParticles {
     }
 
     /// [`Self::permute`] through reused scratch buffers (no allocation once they have grown).
-    pub fn permute_with(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
+    pub(crate) fn permute_with(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         permute_into(&mut self.positions, perm, &mut scratch.vectors);
         permute_into(&mut self.velocities, perm, &mut scratch.vectors);
         permute_into(&mut self.accelerations, perm, &mut scratch.vectors);
@@ -84,7 +84,7 @@ impl FluidParticles {
 
 /// Keeps `values[i]` where `keep[i]`, in order (a per-particle array following [`FluidParticles::retain_mask`];
 /// an array of another length is left alone).
-pub fn retain_by_mask<T>(values: &mut Vec<T>, keep: &[bool]) {
+pub(crate) fn retain_by_mask<T>(values: &mut Vec<T>, keep: &[bool]) {
     if values.len() != keep.len() {
         return;
     }
@@ -94,14 +94,14 @@ pub fn retain_by_mask<T>(values: &mut Vec<T>, keep: &[bool]) {
 
 /// Scratch buffers for [`FluidParticles::permute_with`].
 #[derive(Debug, Clone, Default)]
-pub struct PermuteScratch {
+pub(crate) struct PermuteScratch {
     vectors: Vec<Vec3>,
     scalars: Vec<Real>,
 }
 
 /// Reorders `values` like [`permute_in_place`], building the result in `scratch` (in parallel: this runs every
 /// step for every per-particle array) and swapping the buffers.
-pub fn permute_into<T: Copy + Send + Sync + Default>(values: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+pub(crate) fn permute_into<T: Copy + Send + Sync + Default>(values: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
     debug_assert_eq!(values.len(), perm.len());
     scratch.resize(perm.len(), T::default());
     let source = &*values;
@@ -117,7 +117,7 @@ pub fn permute_into<T: Copy + Send + Sync + Default>(values: &mut Vec<T>, perm: 
 const PERMUTE_MIN_LEN: usize = 4096;
 
 /// Reorders `values` so that `values[k]` becomes the old `values[perm[k]]`.
-pub fn permute_in_place<T: Copy>(values: &mut Vec<T>, perm: &[u32]) {
+pub(crate) fn permute_in_place<T: Copy>(values: &mut Vec<T>, perm: &[u32]) {
     debug_assert_eq!(values.len(), perm.len());
     let reordered: Vec<T> = perm.iter().map(|&i| values[i as usize]).collect();
     *values = reordered;

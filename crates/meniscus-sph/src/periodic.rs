@@ -10,7 +10,7 @@ use wide::f32x4;
 
 /// The periodic axes of a container and their periods.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Periodicity {
+pub(crate) struct Periodicity {
     /// Which axes (x, y, z) are periodic.
     pub axes: [bool; 3],
     /// Low face of the container (m).
@@ -23,7 +23,7 @@ pub struct Periodicity {
 
 impl Periodicity {
     /// The periodicity of `container` along `axes`, or None when no axis is periodic.
-    pub fn new(container: &Aabb, axes: [bool; 3]) -> Option<Self> {
+    pub(crate) fn new(container: &Aabb, axes: [bool; 3]) -> Option<Self> {
         if !axes.iter().any(|&a| a) {
             return None;
         }
@@ -35,13 +35,13 @@ impl Periodicity {
 
     /// The minimum image of the displacement `d` (m): `d − L round(d/L)` on each periodic axis.
     #[inline]
-    pub fn wrap_displacement(&self, d: Vec3) -> Vec3 {
+    pub(crate) fn wrap_displacement(&self, d: Vec3) -> Vec3 {
         d - self.period * (d * self.inv_period).round()
     }
 
     /// [`Self::wrap_displacement`] for four displacements in lanes.
     #[inline]
-    pub fn wrap_lanes(&self, d: [f32x4; 3]) -> [f32x4; 3] {
+    pub(crate) fn wrap_lanes(&self, d: [f32x4; 3]) -> [f32x4; 3] {
         let mut out = d;
         for (a, o) in out.iter_mut().enumerate() {
             if self.axes[a] {
@@ -54,7 +54,7 @@ impl Periodicity {
 
     /// `p` wrapped into `[min, max)` on each periodic axis (m).
     #[inline]
-    pub fn wrap_position(&self, mut p: Vec3) -> Vec3 {
+    pub(crate) fn wrap_position(&self, mut p: Vec3) -> Vec3 {
         for a in 0..3 {
             if self.axes[a] {
                 let (lo, l) = (self.min[a], self.period[a]);
@@ -77,7 +77,7 @@ impl Periodicity {
 /// supports `h`, so every wall particle within `h` of the container has its whole neighbourhood for its Akinci
 /// volume (Akinci et al. 2012, eq. 4), and a whole number of wall-lattice steps `step` (m), so the extended
 /// lattice is the periodic one.
-pub fn wall_margin(h: Real, step: Real) -> Real {
+pub(crate) fn wall_margin(h: Real, step: Real) -> Real {
     (2.0 * h / step).ceil() * step
 }
 

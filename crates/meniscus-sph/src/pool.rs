@@ -15,7 +15,7 @@ const IDLE_LIMIT: Duration = Duration::from_micros(500);
 /// Runs `step` on a worker of the current rayon pool while the pool's other workers poll for its parallel
 /// work, and returns its result. Results do not depend on it: which thread runs which part never changes a
 /// sum (`solver::chunked`). Nothing is allocated (the polling jobs are `rayon::join` halves, on the stack).
-pub fn with_polling_workers<R: Send>(step: impl FnOnce() -> R + Send) -> R {
+pub(crate) fn with_polling_workers<R: Send>(step: impl FnOnce() -> R + Send) -> R {
     let done = AtomicBool::new(false);
     let pollers = rayon::current_num_threads().saturating_sub(1);
     // `scope` moves the step onto a worker first (with one thread too): the loops are then not handed from

@@ -98,7 +98,7 @@ pub struct GridState {
     pub affine: Vec<[Vec3; 3]>,
 }
 
-/// The emission and removal bookkeeping of a world (see [`crate::emission`]).
+/// The emission and removal bookkeeping of a world (see `emission`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct EmissionState {
     /// Each emitter's progress, in `WorldConfig::emitters` order.

@@ -35,18 +35,6 @@ pub struct StepStats {
     pub removed: usize,
 }
 
-/// `(mean, max)` of `max(ρ − ρ₀, 0)/ρ₀` over `densities`.
-pub fn compression_error(densities: &[Real], rest_density: Real) -> (Real, Real) {
-    if densities.is_empty() {
-        return (0.0, 0.0);
-    }
-    let (sum, max) = densities.iter().fold((0.0f64, 0.0f32), |(s, m), &rho| {
-        let e = ((rho - rest_density) / rest_density).max(0.0);
-        (s + e as f64, m.max(e))
-    });
-    ((sum / densities.len() as f64) as Real, max)
-}
-
 /// Particles per chunk of [`ParticleScan::of`] (fixed, so its sums do not depend on the thread count).
 const SCAN_CHUNK: usize = 2048;
 
@@ -58,7 +46,7 @@ pub struct ParticleScan {
     pub non_finite: Option<(usize, &'static str)>,
     /// Largest speed (m/s).
     pub max_speed: Real,
-    /// Mean of `max(ρ − ρ₀, 0)/ρ₀`, as [`compression_error`].
+    /// Mean of `max(ρ − ρ₀, 0)/ρ₀`, over the particles.
     pub avg_compression: Real,
     /// Its maximum.
     pub max_compression: Real,

@@ -6,7 +6,7 @@ use crate::{Aabb, Real, Vec3};
 
 /// Penalty walls on the six inner faces of a box.
 #[derive(Debug, Clone, Copy)]
-pub struct PenaltyWalls {
+pub(crate) struct PenaltyWalls {
     /// Inner box whose faces are the walls (m).
     pub container: Aabb,
     /// Contact distance: particles are pushed while their centre is closer than this to a face (m).
@@ -22,7 +22,7 @@ impl PenaltyWalls {
     /// for each face with penetration δ = contact distance − distance to face > 0,
     /// `a += n (k δ − c min(v·n, 0))`, n the inward face normal.
     #[inline]
-    pub fn acceleration(&self, x: Vec3, v: Vec3) -> Vec3 {
+    pub(crate) fn acceleration(&self, x: Vec3, v: Vec3) -> Vec3 {
         let lo = self.container.min + Vec3::splat(self.contact_distance);
         let hi = self.container.max - Vec3::splat(self.contact_distance);
         let mut a = Vec3::ZERO;

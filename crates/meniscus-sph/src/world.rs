@@ -160,9 +160,9 @@ impl World {
     }
 
     /// Advances by one adaptive time step. At its end, particles in an outflow box or outside the domain are
-    /// removed and the emitters' due layers added (see [`crate::emission`]). Fails, leaving the state as the step left it, when a particle's
+    /// removed and the emitters' due layers added (see `emission`). Fails, leaving the state as the step left it, when a particle's
     /// position or velocity becomes non-finite, its speed exceeds the abort limit, or the mean compression
-    /// stays far beyond a liquid's (see [`crate::compression`]; a milder one raises a warning for
+    /// stays far beyond a liquid's (see `compression`; a milder one raises a warning for
     /// [`World::take_warning`]).
     pub fn step(&mut self) -> Result<StepStats, SimError> {
         // The whole step runs on a thread of the rayon pool: its ~30 parallel loops then start from a worker

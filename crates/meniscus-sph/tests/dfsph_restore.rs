@@ -4,7 +4,7 @@
 
 mod common;
 
-use meniscus_sph::rigid::Motion;
+use meniscus_sph::Motion;
 use meniscus_sph::{Aabb, Solid, SolidMotion, SolidShape, Transform, Vec3, World, WorldConfig};
 
 fn column_config() -> WorldConfig {

@@ -5,8 +5,8 @@
 mod common;
 
 use common::dfsph_config;
-use meniscus_sph::diffuse_ihmsen2012::{DiffuseKind, DiffuseParams, DiffuseParticles};
 use meniscus_sph::{Aabb, Vec3, World};
+use meniscus_sph::{DiffuseKind, DiffuseParams, DiffuseParticles};
 
 fn dam_break() -> meniscus_sph::WorldConfig {
     let container = Aabb::new(Vec3::ZERO, Vec3::new(0.8, 0.5, 0.15));

@@ -1,7 +1,7 @@
 //! Worlds whose fluid starts as a filled mesh and as listed particles next to a block (`WorldConfig::fluid_meshes`,
 //! `WorldConfig::fluid_particles`).
 
-use meniscus_sph::boundary::primitives::box_mesh;
+use meniscus_sph::box_mesh;
 use meniscus_sph::{
     Aabb, ConfigError, DfsphParams, FluidMesh, FluidProperties, SolverConfig, TimeStepParams, Transform, Vec3, World,
     WorldConfig,

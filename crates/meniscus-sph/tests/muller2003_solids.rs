@@ -7,10 +7,10 @@ mod common;
 
 use common::muller_config;
 use glam::Quat;
-use meniscus_sph::rigid::{Interpolation, Keyframe, Motion};
 use meniscus_sph::{
     Aabb, Muller2003Params, Real, Solid, SolidMotion, SolidShape, SolverConfig, Vec3, World, WorldConfig,
 };
+use meniscus_sph::{Interpolation, Keyframe, Motion};
 
 fn b(min: [Real; 3], max: [Real; 3]) -> Aabb {
     Aabb::new(Vec3::from(min), Vec3::from(max))

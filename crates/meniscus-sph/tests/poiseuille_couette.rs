@@ -13,7 +13,7 @@
 mod common;
 
 use common::{Series, plot, validation_dir};
-use meniscus_sph::rigid::Motion;
+use meniscus_sph::Motion;
 use meniscus_sph::{
     Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, Solid, SolidMotion, SolverConfig, TimeStepParams, Vec3,
     World, WorldConfig,

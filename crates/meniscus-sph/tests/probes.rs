@@ -11,8 +11,8 @@
 mod common;
 
 use common::dfsph_config;
-use meniscus_sph::boundary::{Solid, SolidMotion, SolidShape, Transform};
 use meniscus_sph::{Aabb, ForceProbe, HeightProbe, PointProbe, ProbeSet, Probes, Real, Vec3, World, WorldConfig};
+use meniscus_sph::{Solid, SolidMotion, SolidShape, Transform};
 
 /// Particle radius (m).
 const R: Real = 0.01;

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{Series, dfsph_config, plot};
-use meniscus_sph::rigid::Motion;
+use meniscus_sph::Motion;
 use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, Transform, Vec3, World};
 use plotters::style::{BLUE, GREEN, RED};
 

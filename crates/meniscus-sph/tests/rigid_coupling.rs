@@ -7,8 +7,8 @@ mod common;
 
 use common::{Series, dfsph_config, plot};
 use glam::{DVec3, Quat};
-use meniscus_sph::rigid::{Interpolation, Keyframe, Motion};
 use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, Transform, Vec3, World};
+use meniscus_sph::{Interpolation, Keyframe, Motion};
 use plotters::style::{BLUE, RED};
 
 fn b(min: [Real; 3], max: [Real; 3]) -> Aabb {

@@ -8,7 +8,7 @@ mod common;
 
 use common::dfsph_config;
 use glam::Quat;
-use meniscus_sph::rigid::Motion;
+use meniscus_sph::Motion;
 use meniscus_sph::{Aabb, Real, Solid, SolidMotion, SolidShape, Transform, Vec3, World};
 
 const POOL: [Real; 3] = [0.4, 0.4, 0.4];

@@ -6,7 +6,7 @@
 //! Run in release: `cargo test -p meniscus-sph --release --test soak -- --nocapture` prints the figures.
 #![allow(unsafe_code)]
 
-use meniscus_sph::rigid::Motion;
+use meniscus_sph::Motion;
 use meniscus_sph::{
     Aabb, DfsphParams, FluidProperties, Muller2003Params, Solid, SolidMotion, SolidShape, SolverConfig, TimeStepParams,
     Transform, Vec3, World, WorldConfig,

@@ -11,7 +11,7 @@
 
 mod common;
 
-use meniscus_sph::solver::surface_tension_akinci2013::coefficients;
+use meniscus_sph::surface_tension_coefficients;
 use meniscus_sph::{Aabb, FluidProperties, Real, Vec3, World, WorldConfig};
 use std::time::Instant;
 
@@ -189,7 +189,7 @@ fn print_laplace_check(world: &World, radius: Real) {
         .map(|(_, p)| *p)
         .collect();
     let mean = inner.iter().sum::<Real>() / inner.len() as Real;
-    let k = coefficients(&world.config().fluid, radius);
+    let k = surface_tension_coefficients(&world.config().fluid, radius);
     println!(
         "gamma {:.4}, interior pressure {mean:.2} Pa over {} particles; lattice prediction P_flat + 2 sigma/R_eq = {:.2} + {:.2} Pa",
         k.gamma,

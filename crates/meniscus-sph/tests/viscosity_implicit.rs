@@ -207,7 +207,7 @@ fn the_explicit_viscosity_blows_up_in_the_falling_block_at_a_fixed_step() {
 /// u(y, t) = V y/L − V Σₙ 2(−1)ⁿ⁺¹/(nπ) sin(nπy/L) exp(−n²π²νt/L²) (separation of variables).
 mod couette {
     use super::*;
-    use meniscus_sph::rigid::Motion;
+    use meniscus_sph::Motion;
     use meniscus_sph::{Solid, SolidMotion};
 
     pub const LAYERS: usize = 20;

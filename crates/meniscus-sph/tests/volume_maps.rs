@@ -6,7 +6,7 @@
 mod common;
 
 use common::dfsph_config;
-use meniscus_sph::boundary::TriangleMesh;
+use meniscus_sph::TriangleMesh;
 use meniscus_sph::{
     Aabb, BoundaryModel, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3, VolumeMapParams, World,
     WorldConfig,

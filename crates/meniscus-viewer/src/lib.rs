@@ -11,7 +11,7 @@ mod input;
 pub mod sim;
 mod ui;
 
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParams;
+use meniscus_sph::DiffuseParams;
 use meniscus_sph::{Frame, Vec3, WorldConfig};
 use std::path::PathBuf;
 

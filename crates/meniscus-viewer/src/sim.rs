@@ -2,8 +2,8 @@
 //! bounded channel so the UI thread never waits for the solver.
 
 use crate::SurfaceHook;
-use meniscus_sph::diffuse_ihmsen2012::{DiffuseParams, DiffuseParticles};
 use meniscus_sph::{ComputeDevice, Frame, StepStats, TriangleMesh, Vec3, World, WorldConfig};
+use meniscus_sph::{DiffuseParams, DiffuseParticles};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, SyncSender, TryRecvError, TrySendError};
 use std::thread::JoinHandle;
@@ -420,7 +420,7 @@ mod tests {
 
     #[test]
     fn solid_meshes_come_once_per_scene_with_poses_in_every_frame() {
-        use meniscus_sph::rigid::Motion;
+        use meniscus_sph::Motion;
         use meniscus_sph::{Solid, SolidMotion, SolidShape, Transform};
         let mut config = small_config();
         let solid = |x: f32, motion| Solid {

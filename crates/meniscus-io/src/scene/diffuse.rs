@@ -2,8 +2,8 @@
 //! Off unless `enabled = true` (or `meniscus run --diffuse`); every other key overrides one default.
 
 use super::KeyedError;
+use meniscus_sph::DiffuseParams;
 use meniscus_sph::Real;
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParams;
 use serde::Deserialize;
 
 /// `[diffuse]`.

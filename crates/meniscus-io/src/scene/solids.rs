@@ -4,7 +4,7 @@ use super::KeyedError;
 use crate::builtin::builtin_mesh;
 use crate::obj::{load_obj, parse_obj};
 use glam::Quat;
-use meniscus_sph::rigid::{Interpolation, Keyframe, Motion};
+use meniscus_sph::{Interpolation, Keyframe, Motion};
 use meniscus_sph::{Real, Solid, SolidMotion, SolidShape, Transform, TriangleMesh, Vec3};
 use serde::Deserialize;
 use std::path::Path;
@@ -271,8 +271,8 @@ max = [0.2, 0.4, 0.2]
 
     #[test]
     fn moving_and_dynamic_solids_are_parsed() {
+        use meniscus_sph::Motion;
         use meniscus_sph::SolidMotion;
-        use meniscus_sph::rigid::Motion;
         let text = format!(
             "{BASE}[[solids]]\nshape = \"box\"\nsize = [0.1, 0.1, 0.1]\nboundary = \"free_slip\"\n\
              motion = {{ type = \"oscillation\", amplitude = [0.1, 0.0, 0.0], frequency = 0.5 }}\n\

@@ -263,7 +263,7 @@ fn periodic_axes_are_rejected_at_their_line_when_the_length_does_not_fit() {
 #[test]
 fn fluid_meshes_and_particle_files_are_read_relative_to_the_scene() {
     let dir = tempfile::tempdir().unwrap();
-    let cube = meniscus_sph::boundary::primitives::box_mesh(Vec3::splat(0.5));
+    let cube = meniscus_sph::box_mesh(Vec3::splat(0.5));
     std::fs::write(dir.path().join("cube.obj"), crate::scene_write::mesh_to_obj(&cube)).unwrap();
     std::fs::write(dir.path().join("drops.ply"), crate::scene_write::points_to_ply(&[Vec3::new(0.1, 0.2, 0.3)]))
         .unwrap();

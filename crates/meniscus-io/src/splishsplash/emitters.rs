@@ -16,7 +16,7 @@
 
 use super::fluid::ImportedFluid;
 use super::{Keyed, Reader, join, object};
-use meniscus_sph::lattice::lattice_counts;
+use meniscus_sph::lattice_counts;
 use meniscus_sph::{Aabb, Emitter, EmitterShape, Real, Transform, Vec3};
 use serde_json::{Map, Value};
 

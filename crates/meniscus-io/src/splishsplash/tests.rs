@@ -41,7 +41,7 @@ fn wcsph_scene_maps_onto_the_world_config() {
     let b = w.fluid_blocks[0];
     assert!((b.min - Vec3::new(-0.64, 0.07, -0.42)).abs().max_element() < 1e-6, "{b:?}");
     assert!((b.max - Vec3::new(-0.16, 0.83, 0.42)).abs().max_element() < 1e-6, "{b:?}");
-    assert_eq!(meniscus_sph::lattice::fill_box(&b, 0.02).len(), 12 * 19 * 21);
+    assert_eq!(meniscus_sph::fill_box(&b, 0.02).len(), 12 * 19 * 21);
     assert_eq!(w.time_step.max_dt, 0.004);
     assert!((w.time_step.cfl_factor - 0.2).abs() < 1e-7);
     let SolverConfig::Muller2003(p) = w.solver else { panic!("{:?}", w.solver) };
@@ -114,7 +114,7 @@ fn splishsplash_example_scenes_import_when_available() {
     let double = crate::load_scene_file(&dir.join("DoubleDamBreak.json")).unwrap();
     assert_eq!(double.world.fluid_blocks.len(), 2);
     // SPlisHSPlasH's particle counts (its log's "Number of fluid particles").
-    let count = |w: &WorldConfig| w.fluid_blocks.iter().map(|b| meniscus_sph::lattice::fill_box(b, 0.025).len()).sum();
+    let count = |w: &WorldConfig| w.fluid_blocks.iter().map(|b| meniscus_sph::fill_box(b, 0.025).len()).sum();
     assert_eq!((count(&dam.world), count(&double.world)), (6859usize, 4732usize));
     // `"isDynamic": 1` is a boolean there.
     let objects = crate::load_scene_file(&dir.join("DamBreakWithObjects.json"));
@@ -225,7 +225,7 @@ fn integers_are_booleans_as_in_splishsplash() {
 #[test]
 fn blocks_hold_splishsplash_lattice_points() {
     use super::fluid::splishsplash_block;
-    use meniscus_sph::lattice::fill_box;
+    use meniscus_sph::fill_box;
     // DamBreakModel.json: a unit block at translation (-1.45, 0.05, 0), r = 0.025: 19 points per axis, the
     // first one diameter 2r inside the block (SPlisHSPlasH: 6,859; Meniscus's own lattice gave 20³).
     let b = splishsplash_block([-1.95, 0.05, -0.5], [-0.95, 1.05, 0.5], 0.025).unwrap();
@@ -247,7 +247,7 @@ fn blocks_hold_splishsplash_lattice_points() {
 /// A scene file in a temporary folder with a cube OBJ and a BGEO particle file beside it.
 fn scene_with_fluid_models(models: &str) -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
-    let cube = meniscus_sph::boundary::primitives::box_mesh(Vec3::splat(0.5));
+    let cube = meniscus_sph::box_mesh(Vec3::splat(0.5));
     std::fs::write(dir.path().join("cube.obj"), crate::scene_write::mesh_to_obj(&cube)).unwrap();
     let frame = meniscus_sph::Frame {
         positions: vec![Vec3::new(0.1, 0.0, 0.0), Vec3::new(0.0, 0.05, 0.0)],

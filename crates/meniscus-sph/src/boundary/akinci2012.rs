@@ -29,7 +29,7 @@ pub struct BoundaryParticles {
     pub volumes: Vec<Real>,
     /// Akinci eq. (5) pseudo-masses ψᵦ = ρ₀ Vᵦ (kg).
     pub psi: Vec<Real>,
-    /// Each particle's surface normal and depth (m) for the no-slip velocities ([`super::morris`]).
+    /// Each particle's surface normal and depth (m) for the no-slip velocities (Morris et al. 1997).
     pub frames: Vec<Vec4>,
     /// The grid the positions are binned in (cell size = kernel support).
     pub grid: UniformGrid,
@@ -74,7 +74,7 @@ impl BoundaryParticles {
     }
 
     /// [`Self::build`] for a container with periodic axes: no walls across them, the other walls continued past
-    /// their faces ([`WallLattice::new_periodic`]), and solids trimmed to the container on the walled axes only.
+    /// their faces (`new_periodic`), and solids trimmed to the container on the walled axes only.
     pub fn build_periodic(
         (container, periodic): (Option<&Aabb>, [bool; 3]),
         solids: &[Solid],
@@ -169,7 +169,7 @@ impl BoundaryParticles {
     /// (m): Σᵦ ψᵦ Wᵢᵦ, Σᵦ ψᵦ ∇Wᵢᵦ and the count. The container walls come from their tables where those serve
     /// `p` (to the accuracy measured in `wall_tables.rs`), else from the exact lattice query.
     #[inline]
-    pub fn density_sums(&self, p: Vec3, kernel: &CubicSpline) -> WallSums {
+    pub(crate) fn density_sums(&self, p: Vec3, kernel: &CubicSpline) -> WallSums {
         let h = kernel.support();
         let q = &self.queries;
         let tabled = q.tables.as_ref().filter(|t| t.support() == h).and_then(|t| t.density_sums(p));
@@ -192,7 +192,7 @@ impl BoundaryParticles {
 
     /// The static boundary's friction sum Σᵦ ψᵦ βᵢᵦ (v·xᵢᵦ)/(|xᵢᵦ|² + ε h²) ∇Wᵢᵦ (kg/(s m⁴), ε = [`FRICTION_EPS`];
     /// Koschier et al. 2019, Sec. 5.1, with the no-slip boundary velocities of Morris et al. 1997: vᵢ − vᵦ =
-    /// βᵢᵦ vᵢ, [`super::morris`]) for a fluid particle at `p` (m) moving at `v` (m/s); walls from their tables
+    /// βᵢᵦ vᵢ, Morris et al. 1997) for a fluid particle at `p` (m) moving at `v` (m/s); walls from their tables
     /// where those serve `p`.
     #[inline]
     pub fn friction_sum(&self, p: Vec3, v: Vec3, kernel: &CubicSpline) -> Vec3 {
@@ -261,7 +261,8 @@ impl BoundaryParticles {
     }
 
     /// The container walls' lattice (with ψ), if there is a container.
-    pub fn walls(&self) -> Option<&WallLattice> {
+    #[cfg(test)]
+    pub(crate) fn walls(&self) -> Option<&WallLattice> {
         self.queries.walls.as_ref()
     }
 
@@ -313,7 +314,7 @@ impl Queries {
 }
 
 /// Akinci 2012 eq. (4): Vᵦ = 1 / Σₖ W(xᵦ − xₖ), the sum over boundary particles within the support, self included.
-pub fn akinci_volumes(grid: &UniformGrid, positions: &[Vec3], kernel: &CubicSpline) -> Vec<Real> {
+pub(crate) fn akinci_volumes(grid: &UniformGrid, positions: &[Vec3], kernel: &CubicSpline) -> Vec<Real> {
     let h = kernel.support();
     positions
         .par_iter()

@@ -5,19 +5,19 @@
 //! [`akinci2012`] gives each its volume Vᵦ and pseudo-mass ψᵦ = ρ₀ Vᵦ (Akinci et al. 2012, eqs. 4–5), stored with a
 //! static grid for the fluid→boundary neighbour search.
 
-pub mod akinci2012;
-pub mod mesh_distance;
-pub mod morris;
-pub mod moving;
-pub mod primitives;
-pub mod sampling;
-pub mod static_maps;
-pub mod volume_map;
-pub mod wall_lattice;
-pub mod wall_tables;
+pub(crate) mod akinci2012;
+pub(crate) mod mesh_distance;
+pub(crate) mod morris;
+pub(crate) mod moving;
+pub(crate) mod primitives;
+pub(crate) mod sampling;
+pub(crate) mod static_maps;
+pub(crate) mod volume_map;
+pub(crate) mod wall_lattice;
+pub(crate) mod wall_tables;
 
 pub use akinci2012::BoundaryParticles;
-pub use moving::{MovingBoundary, SolidPose};
+pub(crate) use moving::{MovingBoundary, SolidPose};
 
 use crate::config::{invalid, positive};
 use crate::rigid::Motion;

@@ -15,13 +15,13 @@ use crate::{Real, Vec3};
 use glam::Vec4;
 
 /// Morris et al. 1997's cap on β (dimensionless).
-pub const BETA_MAX: Real = 1.5;
+pub(crate) const BETA_MAX: Real = 1.5;
 
 /// β = min(β_max, 1 + d_B/d_A) for fluid particle A at `xa` and boundary particle B at `xb` with frame `frame`
 /// (outward normal, depth d_B in m): d_A = n·(x_A − x_B) − d_B is A's distance from B's surface plane; β_max where
 /// d_A ≤ 0 (A at or behind the surface).
 #[inline]
-pub fn beta(xa: Vec3, xb: Vec3, frame: Vec4) -> Real {
+pub(crate) fn beta(xa: Vec3, xb: Vec3, frame: Vec4) -> Real {
     let n = frame.truncate();
     let db = frame.w;
     if db <= 0.0 || n == Vec3::ZERO {

@@ -19,7 +19,7 @@ use std::ops::Range;
 
 /// What drives a moving solid.
 #[derive(Debug, Clone)]
-pub enum Driver {
+pub(crate) enum Driver {
     /// A prescribed motion of the initial placement.
     Kinematic(Motion),
     /// A free body; `initial_com` is its centre of mass at t = 0 (m).
@@ -43,7 +43,7 @@ pub struct MovingSolid {
     /// Its particles in the arrays of [`MovingBoundary`].
     pub range: Range<usize>,
     /// Motion or body.
-    pub driver: Driver,
+    pub(crate) driver: Driver,
     /// Wall friction against this solid (see [`Solid::no_slip`]).
     pub no_slip: bool,
     /// Its world mesh at t = 0 (m).
@@ -102,7 +102,7 @@ pub struct MovingBoundary {
     /// Which entry of `solids` each particle belongs to.
     pub solid_of: Vec<u32>,
     /// Each particle's surface normal and depth (m) at t = 0, and currently (normal rotated with the solid), for
-    /// the no-slip velocities ([`super::morris`]).
+    /// the no-slip velocities (Morris et al. 1997).
     pub initial_frames: Vec<Vec4>,
     pub frames: Vec<Vec4>,
     /// Grid of the current positions (cell size = kernel support), rebuilt by [`MovingBoundary::place`].

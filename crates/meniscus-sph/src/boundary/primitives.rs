@@ -58,7 +58,7 @@ pub fn sphere_mesh(radius: Real, spacing: Real) -> TriangleMesh {
 }
 
 /// A closed cylinder along y of radius `radius` and height `height` (m), centred at the origin.
-pub fn cylinder_mesh(radius: Real, height: Real, spacing: Real) -> TriangleMesh {
+pub(crate) fn cylinder_mesh(radius: Real, height: Real, spacing: Real) -> TriangleMesh {
     let n = segments(radius, spacing);
     let y = 0.5 * height;
     let mut vertices = vec![Vec3::new(0.0, -y, 0.0), Vec3::new(0.0, y, 0.0)];

@@ -13,7 +13,6 @@
 //! at 0.14 m/s instead of 0.05 m/s.
 
 use super::TriangleMesh;
-use super::wall_lattice::WallLattice;
 use crate::neighbors::UniformGrid;
 use crate::{Aabb, Real, Vec3};
 use glam::Vec4;
@@ -48,14 +47,15 @@ impl SamplingParams {
 
 /// Boundary particles outside the six inner faces of `container`: a lattice whose coordinates per axis are the
 /// layer positions beyond both faces plus an even subdivision (spacing ≤ s) of the inside; a point is kept when
-/// at least one coordinate lies beyond a face, so edges and corners are covered (see [`WallLattice`]).
-pub fn container_walls(container: &Aabb, p: &SamplingParams) -> Vec<Vec3> {
-    WallLattice::new(container, p).points()
+/// at least one coordinate lies beyond a face, so edges and corners are covered (see [`super::wall_lattice::WallLattice`]).
+#[cfg(test)]
+pub(crate) fn container_walls(container: &Aabb, p: &SamplingParams) -> Vec<Vec3> {
+    super::wall_lattice::WallLattice::new(container, p).points()
 }
 
 /// Points on every triangle of `mesh` on a barycentric grid with edges at most `spacing` (m), each with its
 /// triangle's unit outward normal. Points on shared edges appear once per triangle.
-pub fn surface_samples(mesh: &TriangleMesh, spacing: Real) -> Vec<(Vec3, Vec3)> {
+pub(crate) fn surface_samples(mesh: &TriangleMesh, spacing: Real) -> Vec<(Vec3, Vec3)> {
     let mut out = Vec::new();
     for t in 0..mesh.triangles.len() {
         let [a, b, c] = mesh.corners(t);
@@ -75,13 +75,14 @@ pub fn surface_samples(mesh: &TriangleMesh, spacing: Real) -> Vec<(Vec3, Vec3)> 
 /// out through another face. Where not even the first layer
 /// fits because the solid is thinner than two first-layer depths there, dense surface samples are kept.
 /// Near-duplicates (closer than a quarter of the surface spacing) are merged.
-pub fn solid_shell(mesh: &TriangleMesh, p: &SamplingParams) -> Vec<Vec3> {
+#[cfg(test)]
+pub(crate) fn solid_shell(mesh: &TriangleMesh, p: &SamplingParams) -> Vec<Vec3> {
     solid_shell_with_frames(mesh, p).0
 }
 
 /// [`solid_shell`] with each particle's frame for the no-slip velocities ([`super::morris`]): the outward normal
 /// of the face it was pushed in from and its depth (m); zero for the dense surface samples of thin parts.
-pub fn solid_shell_with_frames(mesh: &TriangleMesh, p: &SamplingParams) -> (Vec<Vec3>, Vec<Vec4>) {
+pub(crate) fn solid_shell_with_frames(mesh: &TriangleMesh, p: &SamplingParams) -> (Vec<Vec3>, Vec<Vec4>) {
     let surface = surface_samples(mesh, 0.5 * p.surface_spacing);
     let surface_points: Vec<Vec3> = surface.iter().map(|s| s.0).collect();
     let Some(bounds) = Aabb::from_points(&surface_points) else {
@@ -223,7 +224,7 @@ fn shrink_triangle(corners: [Vec3; 3], normal: Vec3, shift: [Real; 3]) -> Option
 
 /// Indices of `fluid` positions to keep: outside every mesh in `solids` and at least `min_distance` (m) from
 /// every boundary particle in `boundary_grid` (searched with radius `min_distance` ≤ its cell size).
-pub fn fluid_to_keep(
+pub(crate) fn fluid_to_keep(
     fluid: &[Vec3],
     solids: &[TriangleMesh],
     boundary_grid: &UniformGrid,

@@ -173,7 +173,7 @@ impl VolumeMap {
     /// fluid particle at `p` (m) moving at `v` (m/s) relative to the wall, `at` being [`Self::sample`] there: a
     /// flat wall's coefficients at its distance plus the node excess (trilinear), about its normal.
     #[inline]
-    pub fn friction(&self, p: Vec3, v: Vec3, at: &MapSample) -> Vec3 {
+    pub(crate) fn friction(&self, p: Vec3, v: Vec3, at: &MapSample) -> Vec3 {
         let g = &self.grid;
         let u = (p - g.origin) * g.inv_spacing;
         let base = u.floor();

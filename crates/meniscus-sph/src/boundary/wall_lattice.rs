@@ -105,7 +105,7 @@ impl Axis {
 
 /// The container's wall lattice with the pseudo-mass ψ of every wall particle.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WallLattice {
+pub(crate) struct WallLattice {
     axes: [Axis; 3],
     /// Index into `psi` of the first particle of each (y, z) row (`y + z · ny`).
     row_start: Vec<u32>,
@@ -122,13 +122,14 @@ pub struct WallLattice {
 
 impl WallLattice {
     /// The lattice of [`super::sampling::container_walls`] for `container`; ψ is zero until [`Self::set_psi`].
-    pub fn new(container: &Aabb, p: &SamplingParams) -> Self {
+    #[cfg(test)]
+    pub(crate) fn new(container: &Aabb, p: &SamplingParams) -> Self {
         Self::new_periodic(container, p, [false; 3], 0.0)
     }
 
     /// [`Self::new`] without walls across the `periodic` axes; the other walls continue along a periodic axis
     /// for [`crate::periodic::wall_margin`] of the support `h` (m) beyond its faces.
-    pub fn new_periodic(container: &Aabb, p: &SamplingParams, periodic: [bool; 3], h: Real) -> Self {
+    pub(crate) fn new_periodic(container: &Aabb, p: &SamplingParams, periodic: [bool; 3], h: Real) -> Self {
         let (lo, hi) = (container.min, container.max);
         let axis = |a: usize| {
             if periodic[a] {
@@ -154,38 +155,33 @@ impl WallLattice {
     }
 
     /// The container whose inner faces the walls line (m).
-    pub fn container(&self) -> Aabb {
+    pub(crate) fn container(&self) -> Aabb {
         self.container
     }
 
     /// Spacing of the lattice between the faces, per axis (m).
-    pub fn inside_spacing(&self) -> Vec3 {
+    pub(crate) fn inside_spacing(&self) -> Vec3 {
         Vec3::from_array(self.axes.each_ref().map(|a| 1.0 / a.runs[1].inv_spacing))
     }
 
     /// The periodic axes (no walls across them).
-    pub fn periodic(&self) -> [bool; 3] {
+    pub(crate) fn periodic(&self) -> [bool; 3] {
         self.periodic
     }
 
     /// Depth of the first layer beyond the low face of the first walled axis (m); the same for every face.
-    pub fn first_depth(&self) -> Real {
+    pub(crate) fn first_depth(&self) -> Real {
         let a = (0..3).find(|&a| !self.periodic[a]).unwrap_or(0);
         self.container.min[a] - self.inner_min[a]
     }
 
     /// Number of wall particles.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.psi.len()
     }
 
-    /// True when there are none.
-    pub fn is_empty(&self) -> bool {
-        self.psi.is_empty()
-    }
-
     /// The wall particles' positions (m): rows of x in y-major, z-outer order, points beyond at least one face.
-    pub fn points(&self) -> Vec<Vec3> {
+    pub(crate) fn points(&self) -> Vec<Vec3> {
         let [ax, ay, az] = &self.axes;
         let mut points = Vec::with_capacity(self.len());
         for (k, &z) in az.coords.iter().enumerate() {
@@ -202,7 +198,7 @@ impl WallLattice {
     }
 
     /// Sets ψ (kg) of the particles, given in the order of [`Self::points`].
-    pub fn set_psi(&mut self, psi: Vec<Real>) {
+    pub(crate) fn set_psi(&mut self, psi: Vec<Real>) {
         assert_eq!(psi.len(), self.psi.len(), "one ψ per wall particle");
         self.psi = psi;
     }
@@ -211,7 +207,7 @@ impl WallLattice {
     /// normal of the wall surface (pointing into the container) of the face it lies farthest beyond (periodic
     /// axes have none) and that distance (m).
     #[inline]
-    pub fn frame_of(&self, x: Vec3) -> Vec4 {
+    pub(crate) fn frame_of(&self, x: Vec3) -> Vec4 {
         let (lo, hi) = (self.container.min, self.container.max);
         let mut best = Vec4::ZERO;
         for a in (0..3).filter(|&a| !self.periodic[a]) {
@@ -228,7 +224,7 @@ impl WallLattice {
 
     /// Calls `f(ψ, x)` for every wall particle within `radius` (m) of `p` (m), in a fixed order.
     #[inline]
-    pub fn for_each_within(&self, p: Vec3, radius: Real, mut f: impl FnMut(Real, Vec3)) {
+    pub(crate) fn for_each_within(&self, p: Vec3, radius: Real, mut f: impl FnMut(Real, Vec3)) {
         let reach = Vec3::splat(radius);
         if (p - reach).cmpgt(self.inner_min).all() && (p + reach).cmplt(self.inner_max).all() {
             return; // the support reaches no wall: most fluid particles

@@ -60,7 +60,7 @@ const OFFSETS: usize = 4;
 
 /// The sums of the density pass over the static boundary particles near one point.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct WallSums {
+pub(crate) struct WallSums {
     /// Σᵦ ψᵦ Wᵢᵦ (kg/m³).
     pub density: Real,
     /// Σᵦ ψᵦ ∇Wᵢᵦ (kg/m⁴).
@@ -131,7 +131,7 @@ struct Feature {
 
 /// The face and edge tables of one container's wall lattice, for one kernel.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WallTables {
+pub(crate) struct WallTables {
     h: Real,
     container: Aabb,
     /// Distance of the first sample (m, negative: beyond the face).
@@ -185,7 +185,7 @@ fn exact_entry(lattice: &WallLattice, kernel: &CubicSpline, p: Vec3, [a, b]: [us
 impl WallTables {
     /// Samples the tables of `lattice` (with its ψ set) for `kernel`; `solids` are the static solids' boxes (m),
     /// near which the exact query is kept. None when the container is too narrow or the lattice has no layers.
-    pub fn build(lattice: &WallLattice, kernel: &CubicSpline, solids: &[Aabb]) -> Option<Self> {
+    pub(crate) fn build(lattice: &WallLattice, kernel: &CubicSpline, solids: &[Aabb]) -> Option<Self> {
         let h = kernel.support();
         let container = lattice.container();
         let depth = lattice.first_depth();
@@ -230,7 +230,7 @@ impl WallTables {
     }
 
     /// The support radius (m) the tables were made for.
-    pub fn support(&self) -> Real {
+    pub(crate) fn support(&self) -> Real {
         self.h
     }
 
@@ -441,7 +441,7 @@ impl WallTables {
     }
 
     /// Which kind of look-up serves `p` (m).
-    pub fn region(&self, p: Vec3) -> WallRegion {
+    pub(crate) fn region(&self, p: Vec3) -> WallRegion {
         match self.entry(p) {
             Some(_) => self.locate(p).0,
             None => WallRegion::Exact,
@@ -450,14 +450,14 @@ impl WallTables {
 
     /// The wall sums of the density pass at `p` (m) from the tables, or None where the exact query is needed.
     #[inline]
-    pub fn density_sums(&self, p: Vec3) -> Option<WallSums> {
+    pub(crate) fn density_sums(&self, p: Vec3) -> Option<WallSums> {
         self.entry(p).map(|(e, _)| WallSums { density: e.density, grad: e.grad, count: (e.count + 0.5) as u32 })
     }
 
     /// The walls' friction sum Σᵦ ψᵦ (v·xᵢᵦ)/(|xᵢᵦ|² + ε h²) ∇Wᵢᵦ = M v (kg/(s m⁴)) at `p` (m) for the fluid
     /// velocity `v` (m/s), or None where the exact query is needed.
     #[inline]
-    pub fn friction(&self, p: Vec3, v: Vec3) -> Option<Vec3> {
+    pub(crate) fn friction(&self, p: Vec3, v: Vec3) -> Option<Vec3> {
         self.entry(p).map(|(e, [a, b])| {
             let mut f = e.m_diag * v;
             if a != b {

@@ -25,7 +25,7 @@ pub struct RigidBody {
 
 impl RigidBody {
     /// A body at rest with the given mass properties, its centre of mass at `position`.
-    pub fn at_rest(props: &MassProperties, position: Vec3) -> Self {
+    pub(crate) fn at_rest(props: &MassProperties, position: Vec3) -> Self {
         Self {
             mass: props.mass,
             inertia_body: props.inertia,

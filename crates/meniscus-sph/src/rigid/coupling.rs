@@ -17,18 +17,18 @@ use rayon::prelude::*;
 
 /// Contact stiffness per particle pair, as an acceleration per metre of overlap of the body's mass share m/N
 /// (1/s²). With ~0.3 contact pairs per body particle resting on a wall the overlap under 1 g is ~0.2 mm.
-pub const CONTACT_STIFFNESS: Real = 2.0e5;
+pub(crate) const CONTACT_STIFFNESS: Real = 2.0e5;
 
 /// Contact damping per particle pair, an acceleration per m/s of normal approach speed (1/s): near critical
 /// for the stiffness above.
-pub const CONTACT_DAMPING: Real = 900.0;
+pub(crate) const CONTACT_DAMPING: Real = 900.0;
 
 /// Rigid-body sub-steps per fluid step (at least): the contact period is ~25 ms, the fluid step ≤ 2 ms.
 const MIN_SUBSTEPS: u32 = 4;
 
 /// The κ̃ᵢ the two solves applied this step, with their step lengths.
 #[derive(Debug, Clone, Copy)]
-pub struct Impulses<'a> {
+pub(crate) struct Impulses<'a> {
     /// Fluid particle mass (kg).
     pub mass: Real,
     /// Step length (s) and total κ̃ᵢ of the divergence solve.
@@ -39,7 +39,7 @@ pub struct Impulses<'a> {
 
 /// What the bodies need from the solver.
 #[derive(Debug, Clone, Copy)]
-pub struct CouplingInput<'a> {
+pub(crate) struct CouplingInput<'a> {
     /// The applied pressure stiffnesses.
     pub impulses: Impulses<'a>,
     /// The solver's kernel.
@@ -49,7 +49,7 @@ pub struct CouplingInput<'a> {
 /// Impulse (N·s) and angular impulse (N·m·s) of the fluid's pressure on every moving solid, from the fluid
 /// positions `x` (m): about the centre of mass for rigid bodies, about the world origin for kinematic solids.
 /// Fluid particles for which `near(i)` is false (no moving boundary neighbour) are skipped.
-pub fn fluid_impulses(
+pub(crate) fn fluid_impulses(
     moving: &MovingBoundary,
     x: &[Vec3],
     input: &CouplingInput,
@@ -105,7 +105,7 @@ fn sum_in_chunks(
 /// The fluid state friction needs: positions (m), velocities (m/s) and densities (kg/m³) before this step's
 /// non-pressure update, and the particle mass (kg).
 #[derive(Debug, Clone, Copy)]
-pub struct FluidState<'a> {
+pub(crate) struct FluidState<'a> {
     /// Positions (m).
     pub x: &'a [Vec3],
     /// Velocities (m/s).
@@ -121,7 +121,7 @@ pub struct FluidState<'a> {
 /// acceleration the fluid gets from each of its particles b in `NonPressure` (Koschier et al. 2019, Sec. 5.1
 /// with ψᵦ/ρᵢ as the weight): aᵢ = 10 ν_b Σᵦ (ψᵦ/ρᵢ) (vᵢᵦ·xᵢᵦ)/(|xᵢᵦ|² + 0.01 h²) ∇Wᵢᵦ, so b receives −m Δt aᵢᵦ.
 /// `boundary_viscosity` is ν_b (m²/s); particles with `near(i)` false are skipped.
-pub fn friction_impulses(
+pub(crate) fn friction_impulses(
     moving: &MovingBoundary,
     fluid: FluidState,
     kernel: &CubicSpline,
@@ -241,7 +241,7 @@ fn contact_force(
 /// added-mass instability). While a body touches the fluid, all forces on it are scaled by
 /// min(1, 2 m / (ρ₀ V)): bodies of density ≥ ρ₀/2 are untouched; lighter ones respond as if their inertia were
 /// that of half the displaced fluid. Equilibria (the floating draft) are unchanged, the approach to them slower.
-pub fn light_body_relaxation(mass: Real, displaced_mass: Real) -> Real {
+pub(crate) fn light_body_relaxation(mass: Real, displaced_mass: Real) -> Real {
     (2.0 * mass / displaced_mass).min(1.0)
 }
 
@@ -249,7 +249,7 @@ pub fn light_body_relaxation(mass: Real, displaced_mass: Real) -> Real {
 /// `fluid_angular_impulse` of each solid, spread evenly over the step), gravity and penalty contacts, in
 /// sub-steps short enough that no body moves more than a fifth of a particle radius per sub-step. Kinematic
 /// solids are untouched.
-pub fn advance_bodies(
+pub(crate) fn advance_bodies(
     moving: &mut MovingBoundary,
     boundary: &BoundaryParticles,
     gravity: Vec3,

@@ -8,7 +8,7 @@ use glam::{DMat3, DVec3, Mat3};
 
 /// Mass properties of a rigid body.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MassProperties {
+pub(crate) struct MassProperties {
     /// Volume (m³).
     pub volume: Real,
     /// Mass (kg).
@@ -21,7 +21,7 @@ pub struct MassProperties {
 
 /// Mass properties of the closed, outward-oriented mesh (`vertices`, `triangles`) at uniform `density`
 /// (kg/m³). Returns `None` when the mesh encloses no positive volume (open or inside-out).
-pub fn mass_properties(vertices: &[Vec3], triangles: &[[u32; 3]], density: Real) -> Option<MassProperties> {
+pub(crate) fn mass_properties(vertices: &[Vec3], triangles: &[[u32; 3]], density: Real) -> Option<MassProperties> {
     let mut volume = 0.0f64;
     let mut first = DVec3::ZERO;
     // Second moments ∫ x_i x_j dV, accumulated as a symmetric matrix.

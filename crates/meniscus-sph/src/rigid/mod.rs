@@ -1,10 +1,10 @@
 //! Rigid solids: mass properties of meshes, prescribed (kinematic) motions and the dynamics of free bodies.
 
-pub mod body;
-pub mod coupling;
-pub mod mass_properties;
-pub mod motion;
+pub(crate) mod body;
+pub(crate) mod coupling;
+pub(crate) mod mass_properties;
+pub(crate) mod motion;
 
-pub use body::RigidBody;
-pub use mass_properties::{MassProperties, mass_properties};
+pub(crate) use body::RigidBody;
+pub(crate) use mass_properties::mass_properties;
 pub use motion::{Interpolation, Keyframe, Motion, Pose};

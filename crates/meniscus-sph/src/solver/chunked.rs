@@ -8,22 +8,22 @@ use crate::{Real, Vec3};
 use rayon::prelude::*;
 
 /// Particles per parallel task.
-pub const CHUNK: usize = 128;
+pub(crate) const CHUNK: usize = 128;
 
 /// Number of chunks covering `n` particles.
-pub fn chunk_count(n: usize) -> usize {
+pub(crate) fn chunk_count(n: usize) -> usize {
     n.div_ceil(CHUNK)
 }
 
 /// Sums `partials` in index order (the fixed-order second stage of a chunked reduction).
-pub fn ordered_sum(partials: &[f64]) -> f64 {
+pub(crate) fn ordered_sum(partials: &[f64]) -> f64 {
     partials.iter().sum()
 }
 
 /// Calls `f(first, per, per2, pairs)` on disjoint particle ranges in parallel: `per` and `per2` are the slices of
 /// two per-particle arrays for particles `first..first + per.len()` and `pairs` the slice of per-pair data for their
 /// neighbours (particle i's at `offsets[i]..offsets[i + 1]`, CSR). Splits recursively, so no buffer is allocated.
-pub fn for_each_with_pairs<P: Send, Q: Send, T: Send>(
+pub(crate) fn for_each_with_pairs<P: Send, Q: Send, T: Send>(
     offsets: &[u32],
     per: &mut [P],
     per2: &mut [Q],
@@ -59,7 +59,7 @@ fn split<P: Send, Q: Send, T: Send>(
 
 /// Σᵢ `f(i)` over `0..n`: per chunk in f64, sequentially inside the chunk, then the chunk sums in chunk order
 /// (`partials` is resized and reused, so nothing is allocated once it has grown).
-pub fn chunked_vec3_sum(n: usize, partials: &mut Vec<[f64; 3]>, f: impl Fn(usize) -> Vec3 + Sync) -> Vec3 {
+pub(crate) fn chunked_vec3_sum(n: usize, partials: &mut Vec<[f64; 3]>, f: impl Fn(usize) -> Vec3 + Sync) -> Vec3 {
     partials.resize(chunk_count(n), [0.0; 3]);
     partials.par_iter_mut().enumerate().for_each(|(c, p)| {
         let mut acc = [0.0f64; 3];
@@ -74,7 +74,7 @@ pub fn chunked_vec3_sum(n: usize, partials: &mut Vec<[f64; 3]>, f: impl Fn(usize
 }
 
 /// Σ of per-chunk vector sums in chunk order (the fixed-order second stage of a chunked reduction).
-pub fn vec3_total(partials: &[[f64; 3]]) -> Vec3 {
+pub(crate) fn vec3_total(partials: &[[f64; 3]]) -> Vec3 {
     let t = partials.iter().fold([0.0f64; 3], |a, p| [a[0] + p[0], a[1] + p[1], a[2] + p[2]]);
     Vec3::new(t[0] as Real, t[1] as Real, t[2] as Real)
 }

@@ -82,7 +82,7 @@ struct Site {
 
 /// The DFSPH solver and its warm-start state.
 #[derive(Debug)]
-pub struct Dfsph {
+pub(crate) struct Dfsph {
     params: DfsphParams,
     kernel: CubicSpline,
     particle_radius: Real,
@@ -135,7 +135,7 @@ pub struct Dfsph {
 impl Dfsph {
     /// A solver for particles of radius `particle_radius` (m) against the static `boundary`, whose particles
     /// must carry ψ for the fluid's rest density. The kernel support is 4 · `particle_radius`.
-    pub fn new(params: DfsphParams, particle_radius: Real, boundary: BoundaryParticles) -> Self {
+    pub(crate) fn new(params: DfsphParams, particle_radius: Real, boundary: BoundaryParticles) -> Self {
         Self {
             params,
             kernel: CubicSpline::new(4.0 * particle_radius),
@@ -167,20 +167,10 @@ impl Dfsph {
         }
     }
 
-    /// The static boundary particles.
-    pub fn boundary(&self) -> &BoundaryParticles {
-        &self.boundary
-    }
-
     /// Adds moving solids and rigid bodies (built at t = 0).
-    pub fn with_moving(mut self, moving: MovingBoundary) -> Self {
+    pub(crate) fn with_moving(mut self, moving: MovingBoundary) -> Self {
         self.moving = moving;
         self
-    }
-
-    /// The moving solids.
-    pub fn moving(&self) -> &MovingBoundary {
-        &self.moving
     }
 
     fn resize(&mut self, n: usize, lists: &NeighborLists) {

@@ -34,7 +34,7 @@ use rayon::prelude::*;
 
 /// The grid solver's state between steps and its reused buffers.
 #[derive(Debug)]
-pub struct Flip {
+pub(crate) struct Flip {
     params: FlipParams,
     grid: MacGrid,
     solids: GridSolids,
@@ -91,7 +91,11 @@ struct Buffers {
 impl Flip {
     /// The solver for `config` and its markers: eight per cell from the scene's fluid lattice points `points`
     /// (spacing 2r), less those inside a solid or within a fifth of a marker spacing of one (the jitter keeps the rest a quarter spacing away).
-    pub fn build(config: &WorldConfig, params: FlipParams, points: &[Vec3]) -> Result<(Self, Vec<Vec3>), ConfigError> {
+    pub(crate) fn build(
+        config: &WorldConfig,
+        params: FlipParams,
+        points: &[Vec3],
+    ) -> Result<(Self, Vec<Vec3>), ConfigError> {
         let r = config.particle_radius;
         let dx = params.cell_size_for(r);
         let grid = MacGrid::covering(&config.container, dx);
@@ -126,7 +130,7 @@ impl Flip {
     }
 
     /// The markers' radius (m): half their spacing.
-    pub fn marker_radius(&self) -> Real {
+    pub(crate) fn marker_radius(&self) -> Real {
         0.5 * self.marker_spacing
     }
 

@@ -1,13 +1,13 @@
 //! Solvers, one file per published method, behind the small [`Solver`] trait.
 
-pub mod chunked;
-pub mod dfsph_bender2017;
-pub mod flip_zhu2005;
-pub mod muller2003;
-pub mod nonpressure;
-pub mod pair_blocks;
-pub mod surface_tension_akinci2013;
-pub mod viscosity_weiler2018;
+pub(crate) mod chunked;
+pub(crate) mod dfsph_bender2017;
+pub(crate) mod flip_zhu2005;
+pub(crate) mod muller2003;
+pub(crate) mod nonpressure;
+pub(crate) mod pair_blocks;
+pub(crate) mod surface_tension_akinci2013;
+pub(crate) mod viscosity_weiler2018;
 
 use crate::neighbors::{NeighborLists, UniformGrid};
 use crate::particles::FluidParticles;
@@ -20,11 +20,11 @@ pub struct FluidNeighbors {
     /// The grid the fluid particles were binned into.
     pub grid: UniformGrid,
     /// Neighbours of each fluid particle within the search radius (self excluded).
-    pub lists: NeighborLists,
+    pub(crate) lists: NeighborLists,
     /// Search radius = kernel support (m).
     pub radius: Real,
     /// The container's periodic axes, if any: pairs then interact through the minimum image.
-    pub periodic: Option<Periodicity>,
+    pub(crate) periodic: Option<Periodicity>,
 }
 
 impl FluidNeighbors {
@@ -93,7 +93,7 @@ pub struct StepReport {
     /// Mean `Δt max(Dρ/Dt, 0)/ρ₀` when the divergence solve stopped (0 where there is none).
     pub final_divergence_error: Real,
     /// Conjugate-gradient iterations of the implicit viscosity solve (0 without one,
-    /// [`viscosity_weiler2018`]).
+    /// `viscosity_weiler2018`).
     pub viscosity_iterations: u32,
     /// Relative residual |b − A v*| / |b| when the implicit viscosity solve stopped (0 without one).
     pub final_viscosity_residual: Real,
@@ -224,7 +224,7 @@ pub trait Solver: Send + std::fmt::Debug {
 }
 
 /// The largest speed in `velocities` (m/s).
-pub fn max_speed(velocities: &[Vec3]) -> Real {
+pub(crate) fn max_speed(velocities: &[Vec3]) -> Real {
     use rayon::prelude::*;
     velocities.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, Real::max).sqrt()
 }

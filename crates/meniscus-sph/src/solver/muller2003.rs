@@ -13,7 +13,7 @@
 //! (eq. 14 against a neighbour moving with the solid); a penalty contact like the container's walls, against the
 //! nearest boundary particle, holds the fluid where a solid meets a container wall. Dynamic (two-way coupled) bodies are DFSPH-only.
 
-pub mod solids;
+pub(crate) mod solids;
 
 use super::{Environment, FluidNeighbors, Solver, StepReport, max_speed};
 use crate::boundary::{MovingBoundary, SolidPose};
@@ -27,7 +27,7 @@ use solids::{BoundaryKernels, MullerSolids, boundary_acceleration, boundary_dens
 /// Müller 2003 solver state: kernels, parameters and the solids' boundary particles (the model keeps no
 /// per-particle state).
 #[derive(Debug, Clone)]
-pub struct Muller2003 {
+pub(crate) struct Muller2003 {
     params: Muller2003Params,
     h: Real,
     poly6: Poly6,
@@ -43,7 +43,7 @@ pub struct Muller2003 {
 
 impl Muller2003 {
     /// A solver for particles of radius `particle_radius` (m).
-    pub fn new(params: Muller2003Params, particle_radius: Real) -> Self {
+    pub(crate) fn new(params: Muller2003Params, particle_radius: Real) -> Self {
         let h = params.support_factor * particle_radius;
         let (poly6, spiky) = (Poly6::new(h), Spiky::new(h));
         let viscosity = ViscosityKernel::new(h);
@@ -52,14 +52,9 @@ impl Muller2003 {
     }
 
     /// Adds the boundary particles of the `[[solids]]` (built at t = 0 for this solver's support radius).
-    pub fn with_solids(mut self, solids: MullerSolids) -> Self {
+    pub(crate) fn with_solids(mut self, solids: MullerSolids) -> Self {
         self.solids = solids;
         self
-    }
-
-    /// The solids' boundary particles.
-    pub fn solids(&self) -> &MullerSolids {
-        &self.solids
     }
 
     /// The boundary terms' kernels and coefficients; the contact uses the container walls' spring and damping.
@@ -261,7 +256,7 @@ impl Solver for Muller2003 {
 
 /// `Σ w(|o|²)` over the offsets `o` of a cubic lattice of spacing `2 · particle_radius` with `|o| < h`,
 /// the centre included.
-pub fn lattice_sum(particle_radius: Real, h: Real, w: impl Fn(Real) -> Real) -> Real {
+pub(crate) fn lattice_sum(particle_radius: Real, h: Real, w: impl Fn(Real) -> Real) -> Real {
     let d = 2.0 * particle_radius;
     let n = (h / d).ceil() as i32;
     let mut sum = 0.0;

@@ -50,7 +50,7 @@ pub fn lattice_shear_response(kernel: &CubicSpline, particle_radius: Real) -> Re
 
 /// Coefficients of the non-pressure accelerations.
 #[derive(Debug, Clone, Copy)]
-pub struct NonPressure {
+pub(crate) struct NonPressure {
     /// Gravity (m/s²).
     pub gravity: Vec3,
     /// Kinematic viscosity ν (m²/s).
@@ -62,12 +62,12 @@ pub struct NonPressure {
     /// Length of the previous step (s), used to turn the XSPH blend into an acceleration.
     pub dt: Real,
     /// The container's periodic axes, if any: the fluid pairs' xᵢⱼ are then minimum images.
-    pub periodic: Option<Periodicity>,
+    pub(crate) periodic: Option<Periodicity>,
 }
 
 impl NonPressure {
     /// The per-step coefficients, or `None` when only gravity acts (no viscosity, wall friction or XSPH).
-    pub fn terms(&self, kernel: &CubicSpline, mass: Real) -> Option<NonPressureTerms> {
+    pub(crate) fn terms(&self, kernel: &CubicSpline, mass: Real) -> Option<NonPressureTerms> {
         if self.viscosity <= 0.0 && self.boundary_viscosity <= 0.0 && self.xsph <= 0.0 {
             return None;
         }
@@ -91,7 +91,7 @@ impl NonPressure {
     /// Returns Σᵢ of the static-boundary friction accelerations (m/s², summed over particles; times m Δt it is
     /// the walls' friction impulse on the fluid), a chunked sum in fixed order into the reused `partials`.
     /// (The DFSPH solver computes the same values inside its divergence solve, [`NonPressureTerms`].)
-    pub fn compute(
+    pub(crate) fn compute(
         &self,
         particles: &mut FluidParticles,
         pairs: &PairBlocks,
@@ -129,7 +129,7 @@ impl NonPressure {
 /// The coefficients of [`NonPressure`] for one step, and the per-particle pieces of its accelerations, so a
 /// solver can evaluate them inside another pass over the same pairs.
 #[derive(Debug, Clone, Copy)]
-pub struct NonPressureTerms {
+pub(crate) struct NonPressureTerms {
     gravity: Vec3,
     /// 2(d + 2) ν (m²/s).
     visc: Real,
@@ -148,7 +148,7 @@ impl NonPressureTerms {
     /// ρⱼ (kg/m³):
     /// Σⱼ 10ν (vᵢⱼ·xᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) m∇Wᵢⱼ − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
     #[inline]
-    pub fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho_j: f32x4) {
+    pub(crate) fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho_j: f32x4) {
         let [xij, vij] = xv_ij;
         let xij = match &self.periodic {
             Some(p) => p.wrap_lanes(xij),
@@ -174,7 +174,7 @@ impl NonPressureTerms {
     /// Particle i's acceleration (m/s²) from its summed fluid pairs `fluid` (lanes), gravity and the friction
     /// of the walls and no-slip moving solids at `xv_i` = (xᵢ, vᵢ); adds the static walls' share into `wall`.
     #[inline]
-    pub fn finish(
+    pub(crate) fn finish(
         &self,
         i: usize,
         xv_i: [Vec3; 2],

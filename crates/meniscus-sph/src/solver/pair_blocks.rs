@@ -14,11 +14,11 @@ use glam::{Vec3A, Vec4};
 use wide::f32x4;
 
 /// Lanes per block.
-pub const LANES: usize = 4;
+pub(crate) const LANES: usize = 4;
 
 /// Four fluid pairs (i, j) of one particle i.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct PairBlock {
+pub(crate) struct PairBlock {
     /// Neighbour indices j; an unused lane holds i.
     pub j: [u32; LANES],
     /// The x, y and z lanes of m∇Wᵢⱼ (kg/m⁴); zero in unused lanes.
@@ -28,14 +28,14 @@ pub struct PairBlock {
 impl PairBlock {
     /// `f(j)` gathered into lanes.
     #[inline]
-    pub fn gather(&self, f: impl Fn(usize) -> Real) -> f32x4 {
+    pub(crate) fn gather(&self, f: impl Fn(usize) -> Real) -> f32x4 {
         let [a, b, c, d] = self.j;
         f32x4::new([f(a as usize), f(b as usize), f(c as usize), f(d as usize)])
     }
 
     /// The x, y and z lanes of `values[j]`.
     #[inline]
-    pub fn gather_vec3(&self, values: &[Vec3]) -> [f32x4; 3] {
+    pub(crate) fn gather_vec3(&self, values: &[Vec3]) -> [f32x4; 3] {
         let [a, b, c, d] = self.j;
         let (a, b, c, d) = (values[a as usize], values[b as usize], values[c as usize], values[d as usize]);
         [f32x4::new([a.x, b.x, c.x, d.x]), f32x4::new([a.y, b.y, c.y, d.y]), f32x4::new([a.z, b.z, c.z, d.z])]
@@ -43,7 +43,7 @@ impl PairBlock {
 
     /// The x, y and z lanes of `values[j]` for 16-byte vectors: four aligned loads and one 4 × 4 transpose.
     #[inline]
-    pub fn gather_vec3a(&self, values: &[Vec3A]) -> [f32x4; 3] {
+    pub(crate) fn gather_vec3a(&self, values: &[Vec3A]) -> [f32x4; 3] {
         let [a, b, c, d] = self.j.map(|j| f32x4::new(values[j as usize].extend(0.0).to_array()));
         let [x, y, z, _] = f32x4::transpose([a, b, c, d]);
         [x, y, z]
@@ -51,20 +51,20 @@ impl PairBlock {
 
     /// The x, y, z and w lanes of `values[j]`: four aligned loads and one 4 × 4 transpose.
     #[inline]
-    pub fn gather_vec4(&self, values: &[Vec4]) -> [f32x4; 4] {
+    pub(crate) fn gather_vec4(&self, values: &[Vec4]) -> [f32x4; 4] {
         f32x4::transpose(self.j.map(|j| f32x4::new(values[j as usize].to_array())))
     }
 
     /// Lanes of `a · m∇Wᵢⱼ` for a vector `a` given in lanes.
     #[inline]
-    pub fn dot(&self, a: [f32x4; 3]) -> f32x4 {
+    pub(crate) fn dot(&self, a: [f32x4; 3]) -> f32x4 {
         a[0] * self.grad[0] + a[1] * self.grad[1] + a[2] * self.grad[2]
     }
 }
 
 /// The per-step pair blocks of every particle, in the particle order of the neighbour lists.
 #[derive(Debug, Default)]
-pub struct PairBlocks {
+pub(crate) struct PairBlocks {
     /// Particle i's blocks are `blocks[offsets[i]..offsets[i + 1]]`.
     offsets: Vec<u32>,
     blocks: Vec<PairBlock>,
@@ -73,7 +73,7 @@ pub struct PairBlocks {
 impl PairBlocks {
     /// Sizes the blocks for `lists` (their contents are filled by [`fill`]); reuses the buffers, so once
     /// grown it allocates nothing.
-    pub fn lay_out(&mut self, lists: &NeighborLists) {
+    pub(crate) fn lay_out(&mut self, lists: &NeighborLists) {
         let n = lists.offsets().len().saturating_sub(1);
         self.offsets.clear();
         self.offsets.push(0);
@@ -88,19 +88,19 @@ impl PairBlocks {
 
     /// Particle i's blocks.
     #[inline]
-    pub fn of(&self, i: usize) -> &[PairBlock] {
+    pub(crate) fn of(&self, i: usize) -> &[PairBlock] {
         &self.blocks[self.offsets[i] as usize..self.offsets[i + 1] as usize]
     }
 
     /// The block offsets and all blocks, writable (for [`super::chunked::for_each_with_pairs`]).
-    pub fn parts_mut(&mut self) -> (&[u32], &mut [PairBlock]) {
+    pub(crate) fn parts_mut(&mut self) -> (&[u32], &mut [PairBlock]) {
         (&self.offsets, &mut self.blocks)
     }
 }
 
 /// Sums of [`fill`] for one particle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FluidSums {
+pub(crate) struct FluidSums {
     /// Σⱼ m Wᵢⱼ (kg/m³), without the particle's own share.
     pub density: Real,
     /// Σⱼ m∇Wᵢⱼ (kg/m⁴).
@@ -113,7 +113,7 @@ pub struct FluidSums {
 /// particle mass `m` (kg), and returns their density and gradient sums. With `periodic`, each xᵢ − xⱼ is the
 /// minimum image.
 #[inline]
-pub fn fill(
+pub(crate) fn fill(
     blocks: &mut [PairBlock],
     (i, js): (usize, &[u32]),
     x: &[Vec3A],
@@ -162,14 +162,14 @@ pub fn fill(
 /// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation. `v`: the
 /// velocities in x, y, z (their w is not read).
 #[inline]
-pub fn divergence(blocks: &[PairBlock], v: &[Vec4], vi: Vec3) -> Real {
+pub(crate) fn divergence(blocks: &[PairBlock], v: &[Vec4], vi: Vec3) -> Real {
     divergence_with(blocks, v, splat3(vi), |_, _, _| {})
 }
 
 /// [`divergence`] with the lanes of vᵢ given, calling `also(block, vᵢ − vⱼ lanes, lanes of the w of vⱼ)` for each
 /// block in the same sweep (for terms that need the same relative velocities, or a field kept in w).
 #[inline]
-pub fn divergence_with(
+pub(crate) fn divergence_with(
     blocks: &[PairBlock],
     v: &[Vec4],
     vi: [f32x4; 3],
@@ -187,7 +187,7 @@ pub fn divergence_with(
 
 /// Σⱼ (kᵢ + kⱼ) m∇Wᵢⱼ over `blocks`: the symmetric pressure sum, for any per-particle stiffness `k`.
 #[inline]
-pub fn symmetric(blocks: &[PairBlock], k: &[Real], ki: Real) -> Vec3 {
+pub(crate) fn symmetric(blocks: &[PairBlock], k: &[Real], ki: Real) -> Vec3 {
     let ki = f32x4::splat(ki);
     let mut acc = [f32x4::ZERO; 3];
     for b in blocks {
@@ -201,7 +201,7 @@ pub fn symmetric(blocks: &[PairBlock], k: &[Real], ki: Real) -> Vec3 {
 
 /// [`symmetric`] for two stiffness fields in one sweep.
 #[inline]
-pub fn symmetric2(blocks: &[PairBlock], k: [&[Real]; 2], i: usize) -> [Vec3; 2] {
+pub(crate) fn symmetric2(blocks: &[PairBlock], k: [&[Real]; 2], i: usize) -> [Vec3; 2] {
     let ki = [f32x4::splat(k[0][i]), f32x4::splat(k[1][i])];
     let mut acc = [[f32x4::ZERO; 3]; 2];
     for b in blocks {
@@ -217,19 +217,19 @@ pub fn symmetric2(blocks: &[PairBlock], k: [&[Real]; 2], i: usize) -> [Vec3; 2] 
 
 /// `v` broadcast: each component in all four lanes.
 #[inline]
-pub fn splat3(v: Vec3) -> [f32x4; 3] {
+pub(crate) fn splat3(v: Vec3) -> [f32x4; 3] {
     [f32x4::splat(v.x), f32x4::splat(v.y), f32x4::splat(v.z)]
 }
 
 /// `a − b`, component by component, per lane.
 #[inline]
-pub fn sub3(a: [f32x4; 3], b: [f32x4; 3]) -> [f32x4; 3] {
+pub(crate) fn sub3(a: [f32x4; 3], b: [f32x4; 3]) -> [f32x4; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// The vector whose components are the lane sums of `v`.
 #[inline]
-pub fn lanes_sum(v: [f32x4; 3]) -> Vec3 {
+pub(crate) fn lanes_sum(v: [f32x4; 3]) -> Vec3 {
     Vec3::new(v[0].reduce_add(), v[1].reduce_add(), v[2].reduce_add())
 }
 

@@ -60,7 +60,7 @@ pub(crate) struct ViscousOperator {
     /// The regularisation 0.01 h² (m²).
     pub eps: Real,
     /// The container's periodic axes (minimum-image xᵢⱼ).
-    pub periodic: Option<Periodicity>,
+    pub(crate) periodic: Option<Periodicity>,
 }
 
 impl ViscousOperator {

@@ -2,9 +2,9 @@
 //! the GPU solver's tests (`crates/meniscus-gpu/tests`), which include this file.
 
 use super::{Series, dfsph_config, plot};
+use meniscus_sph::FluidParticles;
+use meniscus_sph::backend::UniformGrid;
 use meniscus_sph::kernels::CubicSpline;
-use meniscus_sph::neighbors::UniformGrid;
-use meniscus_sph::particles::FluidParticles;
 use meniscus_sph::{Aabb, BoundaryModel, Real, Vec3, World};
 use plotters::style::{BLACK, BLUE, GREEN, RED};
 

@@ -180,7 +180,7 @@ pub struct RunState {
     /// The scene's probes (`probes.csv`), from its text.
     pub probes: meniscus_io::scene::SceneProbes,
     /// The scene's `[diffuse]`: whether it switches spray and foam on, and their parameters.
-    pub diffuse: (bool, meniscus_sph::diffuse_ihmsen2012::DiffuseParams),
+    pub diffuse: (bool, meniscus_sph::DiffuseParams),
 }
 
 /// A run restored from a checkpoint.

@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use meniscus_render::{
     Camera, CameraMatrices, ColorField, ColorMap, HeadlessRenderer, RenderMode, RenderSettings, RgbaImage, SceneView,
 };
-use meniscus_sph::diffuse_ihmsen2012::DiffuseParticles;
+use meniscus_sph::DiffuseParticles;
 use meniscus_sph::{Aabb, Frame, Real, Vec3, World};
 use std::path::PathBuf;
 use std::sync::mpsc::{SyncSender, sync_channel};
@@ -337,8 +337,7 @@ mod tests {
             let p = (m.proj * m.view).project_point3(c);
             assert!(p.x.abs() <= 1.0 && p.y.abs() <= 1.0, "{c} -> {p}");
         }
-        let tall =
-            meniscus_sph::boundary::primitives::box_mesh(Vec3::splat(0.1)).mapped(|p| p + Vec3::new(0.5, 0.6, 0.2));
+        let tall = meniscus_sph::box_mesh(Vec3::splat(0.1)).mapped(|p| p + Vec3::new(0.5, 0.6, 0.2));
         let b = scene_bounds(&tank(), &[tall]);
         assert!(b.min == Vec3::ZERO && (b.max - Vec3::new(1.0, 0.7, 0.4)).length() < 1e-6, "{b:?}");
     }

@@ -25,7 +25,7 @@ impl SceneSource for IoScenes {
         meniscus_io::load_scene(name_or_path).map(|s| s.probes.set).unwrap_or_default()
     }
 
-    fn load_diffuse(&self, name_or_path: &str) -> (bool, meniscus_sph::diffuse_ihmsen2012::DiffuseParams) {
+    fn load_diffuse(&self, name_or_path: &str) -> (bool, meniscus_sph::DiffuseParams) {
         meniscus_io::load_scene(name_or_path).map(|s| s.diffuse).unwrap_or_default()
     }
 }

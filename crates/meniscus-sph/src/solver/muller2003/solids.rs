@@ -40,7 +40,7 @@ use crate::{Aabb, ConfigError, Real, Vec3};
 
 /// Boundary particles of the `[[solids]]` of a Müller 2003 world.
 #[derive(Debug, Clone)]
-pub struct MullerSolids {
+pub(crate) struct MullerSolids {
     /// Static solids (never rebuilt).
     pub fixed: BoundaryParticles,
     /// Kinematic solids (placed at every step).
@@ -49,7 +49,7 @@ pub struct MullerSolids {
 
 /// The kernels and coefficients of one fluid particle's boundary terms.
 #[derive(Debug, Clone, Copy)]
-pub struct BoundaryKernels {
+pub(crate) struct BoundaryKernels {
     /// Friction coefficient ν_b (m²/s).
     pub nu_b: Real,
     /// Contact distance d_c (m).
@@ -70,7 +70,7 @@ pub struct BoundaryKernels {
 
 /// What the boundary adds to fluid particle i: its density share Σᵦ ψᵦ Wᵢᵦ (kg/m³).
 #[inline]
-pub fn boundary_density(solids: &MullerSolids, k: &BoundaryKernels, xi: Vec3) -> Real {
+pub(crate) fn boundary_density(solids: &MullerSolids, k: &BoundaryKernels, xi: Vec3) -> Real {
     let mut rho = 0.0;
     let fixed = &solids.fixed;
     fixed
@@ -89,7 +89,7 @@ pub fn boundary_density(solids: &MullerSolids, k: &BoundaryKernels, xi: Vec3) ->
 /// density `rhoi` (kg/m³), the friction of eq. (14) against static and no-slip moving solids, and the penalty
 /// contact with the nearest boundary particle.
 #[inline]
-pub fn boundary_acceleration(
+pub(crate) fn boundary_acceleration(
     solids: &MullerSolids,
     k: &BoundaryKernels,
     (xi, vi, pi, rhoi): (Vec3, Vec3, Real, Real),
@@ -141,7 +141,7 @@ pub fn boundary_acceleration(
 
 impl MullerSolids {
     /// No solids.
-    pub fn empty() -> Self {
+    pub(crate) fn empty() -> Self {
         let fixed = BoundaryParticles::from_positions(Vec::new(), Vec::new(), &CubicSpline::new(1.0), 1.0);
         Self { fixed, moving: MovingBoundary::empty() }
     }
@@ -150,7 +150,13 @@ impl MullerSolids {
     /// radius `r` (m) and kernel support `h` (m): enough layers to fill the support, grids of cell size h,
     /// Akinci volumes (cubic spline of support h) for rest density `rest_density` (kg/m³). The moving grid covers
     /// `domain`.
-    pub fn build(solids: &[Solid], domain: Aabb, r: Real, h: Real, rest_density: Real) -> Result<Self, ConfigError> {
+    pub(crate) fn build(
+        solids: &[Solid],
+        domain: Aabb,
+        r: Real,
+        h: Real,
+        rest_density: Real,
+    ) -> Result<Self, ConfigError> {
         if solids.is_empty() {
             return Ok(Self::empty());
         }
@@ -163,13 +169,13 @@ impl MullerSolids {
     }
 
     /// True when there are no boundary particles at all.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.fixed.is_empty() && self.moving.is_empty()
     }
 }
 
 /// The shared sampling (spacing 1.5 r, first layer at depth r) with as many layers as reach depth h.
-pub fn sampling_for(r: Real, h: Real) -> SamplingParams {
+pub(crate) fn sampling_for(r: Real, h: Real) -> SamplingParams {
     let base = SamplingParams::for_radius(r);
     // The small slack keeps h = 4r at three layers despite rounding.
     let needed = ((h - base.first_depth) / base.spacing - 1e-3).ceil() as u32 + 1;
