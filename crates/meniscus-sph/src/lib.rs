@@ -16,7 +16,7 @@
 //!
 //! Everything else (neighbour grids, boundary sampling, the solvers' passes) is `pub(crate)`; the lint below
 //! keeps it so.
-#![warn(unreachable_pub, unnameable_types)]
+#![warn(unreachable_pub, unnameable_types, missing_docs)]
 
 pub(crate) mod aabb;
 pub(crate) mod boundary;

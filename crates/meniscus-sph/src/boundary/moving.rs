@@ -41,7 +41,7 @@ pub struct MovingSolid {
     /// Index of the solid in `WorldConfig::solids`.
     pub solid_index: usize,
     /// Its particles in the arrays of [`MovingBoundary`].
-    pub range: Range<usize>,
+    pub(crate) range: Range<usize>,
     /// Motion or body.
     pub(crate) driver: Driver,
     /// Wall friction against this solid (see [`Solid::no_slip`]).
@@ -92,21 +92,21 @@ pub struct MovingBoundary {
     /// The solids.
     pub solids: Vec<MovingSolid>,
     /// Positions at t = 0 (m): the solid's frame of a kinematic solid (its motion maps them).
-    pub initial: Vec<Vec3>,
+    pub(crate) initial: Vec<Vec3>,
     /// Current world positions (m).
-    pub positions: Vec<Vec3>,
+    pub(crate) positions: Vec<Vec3>,
     /// Current velocities (m/s).
-    pub velocities: Vec<Vec3>,
+    pub(crate) velocities: Vec<Vec3>,
     /// Akinci pseudo-masses ψᵦ = ρ₀ Vᵦ (kg).
-    pub psi: Vec<Real>,
+    pub(crate) psi: Vec<Real>,
     /// Which entry of `solids` each particle belongs to.
-    pub solid_of: Vec<u32>,
+    pub(crate) solid_of: Vec<u32>,
     /// Each particle's surface normal and depth (m) at t = 0, and currently (normal rotated with the solid), for
     /// the no-slip velocities (Morris et al. 1997).
-    pub initial_frames: Vec<Vec4>,
-    pub frames: Vec<Vec4>,
+    pub(crate) initial_frames: Vec<Vec4>,
+    pub(crate) frames: Vec<Vec4>,
     /// Grid of the current positions (cell size = kernel support), rebuilt by [`MovingBoundary::place`].
-    pub grid: UniformGrid,
+    pub(crate) grid: UniformGrid,
 }
 
 impl MovingBoundary {
