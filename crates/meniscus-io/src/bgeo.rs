@@ -312,7 +312,8 @@ fn parse_plain(bytes: &[u8]) -> Result<BgeoPoints, String> {
     let primitives = c.count("the primitive count")?;
     let _groups = (c.count("the point group count")?, c.count("the primitive group count")?);
     let attribute_count = c.count("the point attribute count")?;
-    let _others = (c.i32("the vertex attribute count")?, c.i32("the primitive attribute count")?);
+    let vertex_attributes = c.count("the vertex attribute count")?;
+    let primitive_attributes = c.count("the primitive attribute count")?;
     let _detail = c.i32("the detail attribute count")?;
     let mut definitions = Vec::new();
     for _ in 0..attribute_count.min(1 << 16) {
@@ -328,7 +329,15 @@ fn parse_plain(bytes: &[u8]) -> Result<BgeoPoints, String> {
     let mut result = BgeoPoints { primitives, ..BgeoPoints::default() };
     decode_records(records, points, record_words, &definitions, &mut result);
     if primitives > 0 {
-        check_particle_primitive(&mut c, points)?;
+        if vertex_attributes > 0 {
+            return Err(format!("{vertex_attributes} vertex attributes declared; only point attributes are read"));
+        }
+        // partio writes one (an indexed string `generator`); their values follow each primitive's indices.
+        let mut primitive_words = 0usize;
+        for _ in 0..primitive_attributes.min(1 << 16) {
+            primitive_words += read_definition(&mut c)?.2;
+        }
+        check_particle_primitive(&mut c, points, primitive_words)?;
     }
     Ok(result)
 }
@@ -363,8 +372,9 @@ fn decode_records(records: &[u8], points: usize, words: usize, defs: &[Definitio
 }
 
 /// The first primitive must be a particle system over all points (what Meniscus writes); other primitive
-/// types are reported, not skipped.
-fn check_particle_primitive(c: &mut Cursor, points: usize) -> Result<(), String> {
+/// types are reported, not skipped. Its `attribute_words` primitive attribute values (4 bytes each) follow the
+/// indices.
+fn check_particle_primitive(c: &mut Cursor, points: usize, attribute_words: usize) -> Result<(), String> {
     let kind = c.i32("the primitive type")?;
     if kind != PARTICLE_PRIMITIVE {
         return Err(format!("first primitive has type {kind:#x}; only particle systems (0x8000) are read"));
@@ -380,6 +390,7 @@ fn check_particle_primitive(c: &mut Cursor, points: usize) -> Result<(), String>
     if let Some(bad) = out_of_range.into_iter().find(|&i| i >= points) {
         return Err(format!("particle primitive refers to point {bad} of {points}"));
     }
+    c.take(4 * attribute_words, "the particle primitive's attribute values")?;
     Ok(())
 }
 
@@ -438,6 +449,37 @@ mod tests {
     fn large_point_counts_use_32_bit_indices() {
         let read = round_trip(&sample_frame(70_000), BgeoCompression::Gzip);
         assert_eq!(read.positions.len(), 70_000);
+    }
+
+    /// partio (SPlisHSPlasH's `particle_grid.bgeo`) declares a primitive attribute, the indexed string
+    /// `generator` = "papi": its definition precedes the primitive, its value follows the indices.
+    #[test]
+    fn primitive_attributes_as_partio_writes_them_are_skipped() {
+        let frame = sample_frame(3);
+        let mut plain = Vec::new();
+        encode_bgeo(&mut plain, &frame).unwrap();
+        let primitive = plain.len() - 2 - (8 + 3 * 2);
+        let mut bytes = plain[..primitive].to_vec();
+        bytes[33..37].copy_from_slice(&1i32.to_be_bytes());
+        bytes.extend_from_slice(&9u16.to_be_bytes());
+        bytes.extend_from_slice(b"generator");
+        bytes.extend_from_slice(&1u16.to_be_bytes());
+        bytes.extend_from_slice(&4i32.to_be_bytes());
+        bytes.extend_from_slice(&1i32.to_be_bytes());
+        bytes.extend_from_slice(&4u16.to_be_bytes());
+        bytes.extend_from_slice(b"papi");
+        bytes.extend_from_slice(&plain[primitive..plain.len() - 2]);
+        bytes.extend_from_slice(&0i32.to_be_bytes());
+        bytes.extend_from_slice(&[0x00, 0xff]);
+        let read = parse_bgeo(&bytes).unwrap();
+        assert_eq!(read.positions, frame.positions);
+        assert_eq!(read.attribute("density").unwrap().values, frame.densities);
+        // The value after the indices is required, and so is each definition byte.
+        for cut in primitive..bytes.len() - 2 {
+            assert!(parse_bgeo(&bytes[..cut]).is_err(), "truncated at {cut}");
+        }
+        bytes[29..33].copy_from_slice(&1i32.to_be_bytes());
+        assert!(parse_bgeo(&bytes).unwrap_err().contains("vertex attributes"));
     }
 
     #[test]

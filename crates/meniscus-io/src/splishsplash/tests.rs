@@ -131,6 +131,11 @@ fn splishsplash_example_scenes_import_when_available() {
     // emitterReuseParticles is false there: the emitter box removes nothing and is not mapped.
     let initial = meniscus_sph::World::new(emitter.world.clone()).unwrap().particle_count();
     assert!(emitter.world.domain.is_none() && emitter.world.max_particles == initial + 8000);
+    // The GridModel scenes' fluid is partio's `particle_grid.bgeo` (a primitive attribute before its particles).
+    for name in ["Akinci2012", "Bender2019", "Koschier2017", "NoginaSellan2026"] {
+        let grid = crate::load_scene_file(&dir.join(format!("GridModel_{name}.json"))).unwrap();
+        assert_eq!(grid.world.fluid_particles.len(), 400, "GridModel_{name}");
+    }
     for scene in [dam, double, emitter] {
         let again = parse_scene(&scene_to_native(&scene, "x").toml, "converted", &scene.name, None).unwrap();
         assert_eq!(again.world, scene.world);
