@@ -10,7 +10,8 @@
 //!   with the linearised stiffness k = B γ / ρ₀ (same speed of sound, linear instead of Tait equation);
 //!   4 (DFSPH) → `dfsph` (Bender & Koschier 2017, as SPlisHSPlasH's), `maxError`/`maxErrorV` (percent) →
 //!   `max_density_error`/`max_divergence_error` (fractions), iteration limits and `enableDivergenceSolver`
-//!   unchanged; every other method is refused;
+//!   unchanged; 1 (PCISPH) and 3 (IISPH), whose pressure solves also enforce ρ = ρ₀ to `maxError`, → `dfsph`
+//!   the same way, with a warning; every other method (PBF, PF, ICSPH) is refused;
 //! - `density0` → `rest_density`; the viscosity coefficient of the `Standard` (1) and implicit (3–7)
 //!   methods is a kinematic viscosity ν (m²/s) in SPlisHSPlasH and maps to ours unchanged (the
 //!   discretisation differs); XSPH (2) is a dimensionless smoothing factor and is not mapped;
@@ -107,7 +108,7 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
     let end_time = r.number(config, "Configuration", "stopAt")?.filter(|t| *t > 0.0).unwrap_or(DEFAULT_END_TIME);
     let fps = r.number(config, "Configuration", "dataExportFPS")?.unwrap_or(DEFAULT_EXPORT_FPS);
     let time_step = time_step(config, r)?;
-    let (fluid, viscosity_solver, boundary_viscosity) = material(root, r)?;
+    let (mut fluid, viscosity_solver, boundary_viscosity) = material(root, radius, r)?;
     let mut solver = solver(config, fluid.rest_density, r)?;
     match &mut solver {
         SolverConfig::Dfsph(p) => {
@@ -118,6 +119,10 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
             r.warnings.push("an implicit viscosityMethod with WCSPH: muller2003's viscosity is explicit".into())
         }
         _ => {}
+    }
+    if fluid.surface_tension > 0.0 && !matches!(solver, SolverConfig::Dfsph(_)) {
+        r.warnings.push("surface tension with WCSPH: muller2003 has none; imported without it".into());
+        fluid.surface_tension = 0.0;
     }
     let (container, solids) = rigid_bodies(root, r, path.as_deref())?;
     // A scene with emitters may start without fluid.
@@ -226,18 +231,31 @@ fn solver(config: &Map<String, Value>, rest_density: Real, r: &mut Reader) -> Re
             ));
             Ok(SolverConfig::Muller2003(Muller2003Params { stiffness: b * gamma / rest_density, ..params }))
         }
-        4 => dfsph(config, r).map(SolverConfig::Dfsph),
+        4 => dfsph(config, "DFSPH", r).map(SolverConfig::Dfsph),
+        m @ (1 | 3) => {
+            let name = if m == 1 { "PCISPH" } else { "IISPH" };
+            r.warnings.push(format!(
+                "simulationMethod {m} ({name}) runs as dfsph: the same constant-density pressure solve to its \
+                 maxError, plus DFSPH's divergence-free solve"
+            ));
+            dfsph(config, name, r).map(SolverConfig::Dfsph)
+        }
         m => Err((
             "Configuration.simulationMethod".into(),
-            format!("method {m} is not supported; Meniscus imports 0 (WCSPH) and 4 (DFSPH)"),
+            format!(
+                "method {m} is not supported; Meniscus imports 0 (WCSPH), 4 (DFSPH), and 1 (PCISPH) and 3 (IISPH) \
+                 as DFSPH"
+            ),
         )),
     }
 }
 
 /// SPlisHSPlasH ≥ 2.10 keeps the DFSPH settings in a `DFSPH` block, older scenes in `Configuration` itself.
-fn dfsph(config: &Map<String, Value>, r: &mut Reader) -> Result<DfsphParams, Keyed> {
-    let (block, path) = match config.get("DFSPH").and_then(Value::as_object) {
-        Some(block) => (block, "Configuration.DFSPH"),
+/// PCISPH and IISPH keep theirs in a `PCISPH` / `IISPH` block (`name`) with the same keys.
+fn dfsph(config: &Map<String, Value>, name: &str, r: &mut Reader) -> Result<DfsphParams, Keyed> {
+    let nested = format!("Configuration.{name}");
+    let (block, path) = match config.get(name).and_then(Value::as_object) {
+        Some(block) => (block, nested.as_str()),
         None => (config, "Configuration"),
     };
     let d = DfsphParams::default();
@@ -256,7 +274,7 @@ fn dfsph(config: &Map<String, Value>, r: &mut Reader) -> Result<DfsphParams, Key
 
 /// The fluid's properties and how DFSPH integrates its viscosity: the implicit methods (3–7) run as the implicit
 /// solve of Weiler et al. 2018 (7 exactly; 3–6 with an import note: their discretisations differ).
-fn material(root: &Map<String, Value>, r: &mut Reader) -> Result<Material, Keyed> {
+fn material(root: &Map<String, Value>, radius: Real, r: &mut Reader) -> Result<Material, Keyed> {
     let d = FluidProperties::default();
     let explicit = ViscositySolver::Explicit;
     let Some(materials) = r.get(root, "", "Materials") else { return Ok((d, explicit, None)) };
@@ -307,7 +325,36 @@ fn material(root: &Map<String, Value>, r: &mut Reader) -> Result<Material, Keyed
     };
     // The implicit methods' wall coefficient is a kinematic ν_b like ours (SPlisHSPlasH's μ_b = ρ₀ ν_b).
     let boundary = r.number(block, &block_path, "viscosityBoundary")?.map(|b| b.max(0.0));
-    Ok((FluidProperties { rest_density, viscosity, ..Default::default() }, solver, boundary))
+    let surface_tension = surface_tension(m, path, radius, r)?;
+    Ok((FluidProperties { rest_density, viscosity, surface_tension, ..Default::default() }, solver, boundary))
+}
+
+/// σ (N/m) of the material's surface tension. Zorilla, Ritter et al. 2020 (`surfaceTensionMethod` 5) push each
+/// surface particle by k κ n (N), so k is σ times the surface a particle stands for, (2r)² on the lattice:
+/// σ = k / (2r)². The other methods' coefficients have no such counterpart and are dropped with a warning.
+fn surface_tension(m: &Map<String, Value>, path: &str, radius: Real, r: &mut Reader) -> Result<Real, Keyed> {
+    let method = r.number(m, path, "surfaceTensionMethod")?.unwrap_or(0.0) as i64;
+    let nested = m.iter().find(|(_, v)| v.get("surfaceTension").is_some()).map(|(k, _)| k.clone());
+    let (block, block_path) = match &nested {
+        Some(block) => (object(&m[block.as_str()], &join(path, block))?, join(path, block)),
+        None => (m, path.to_string()),
+    };
+    let Some(k) = r.number(block, &block_path, "surfaceTension")?.filter(|k| *k > 0.0 && method != 0) else {
+        return Ok(0.0);
+    };
+    if method != 5 {
+        r.warnings.push(format!(
+            "surfaceTensionMethod {method} (coefficient {k}) has no counterpart in Meniscus; imported without \
+             surface tension (Meniscus has Akinci et al. 2013 with σ in N/m: [fluid] surface_tension)"
+        ));
+        return Ok(0.0);
+    }
+    let sigma = k / (4.0 * radius * radius);
+    r.warnings.push(format!(
+        "surfaceTensionMethod 5 (Zorilla, Ritter et al. 2020, k = {k} N·m per particle) runs as Akinci et al. 2013 \
+         with σ = k/(2r)² = {sigma} N/m"
+    ));
+    Ok(sigma)
 }
 
 /// The fluid, its viscosity solver and the wall viscosity ν_b (m²/s) when the material gives one.

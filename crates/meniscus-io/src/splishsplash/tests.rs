@@ -77,9 +77,27 @@ fn converted_scene_parses_back_to_the_same_world() {
 
 #[test]
 fn refusals_name_the_key() {
-    let pcisph = WCSPH_SCENE.replace("\"simulationMethod\": 0", "\"simulationMethod\": 1");
-    let e = import(&pcisph).unwrap_err().to_string();
+    let pbf = WCSPH_SCENE.replace("\"simulationMethod\": 0", "\"simulationMethod\": 2");
+    let e = import(&pbf).unwrap_err().to_string();
     assert!(e.contains("Configuration.simulationMethod") && e.contains("not supported"), "{e}");
+    // IISPH's pressure solve enforces the rest density like DFSPH's: it runs as DFSPH with its maxError.
+    let iisph = WCSPH_SCENE.replace("\"simulationMethod\": 0", "\"simulationMethod\": 3");
+    let scene = import(&iisph).unwrap();
+    assert!(matches!(scene.world.solver, SolverConfig::Dfsph(_)), "{:?}", scene.world.solver);
+    assert!(scene.warnings.iter().any(|w| w.contains("IISPH") && w.contains("dfsph")), "{:?}", scene.warnings);
+    // Zorilla, Ritter et al. 2020's per-particle k becomes σ = k/(2r)²; methods without a counterpart warn.
+    let zr = iisph.replace(
+        "\"viscosityMethod\": 1,",
+        "\"surfaceTensionMethod\": 5, \"Zorilla, Ritter, et al. 2020\": { \"surfaceTension\": 0.1 }, \"viscosityMethod\": 1,",
+    );
+    let scene = import(&zr).unwrap();
+    assert_eq!(scene.world.fluid.surface_tension, 0.1 / (4.0 * 0.02 * 0.02));
+    let jeske = zr.replace("\"surfaceTensionMethod\": 5", "\"surfaceTensionMethod\": 4");
+    let scene = import(&jeske).unwrap();
+    assert_eq!(scene.world.fluid.surface_tension, 0.0);
+    assert!(scene.warnings.iter().any(|w| w.contains("surfaceTensionMethod 4")), "{:?}", scene.warnings);
+    let wcsph = zr.replace("\"simulationMethod\": 3", "\"simulationMethod\": 0");
+    assert_eq!(import(&wcsph).unwrap().world.fluid.surface_tension, 0.0);
     // A rotated wall box is a container mesh seen from inside: volume maps, which WCSPH does not have.
     let rotated = WCSPH_SCENE.replace("\"rotationAngle\": 0", "\"rotationAngle\": 0.3");
     let e = import(&rotated).unwrap_err().to_string();
@@ -132,6 +150,11 @@ fn splishsplash_example_scenes_import_when_available() {
     let initial = meniscus_sph::World::new(emitter.world.clone()).unwrap().particle_count();
     assert!(emitter.world.domain.is_none() && emitter.world.max_particles == initial + 8000);
     // The GridModel scenes' fluid is partio's `particle_grid.bgeo` (a primitive attribute before its particles).
+    // The zero-gravity cube of Zorilla, Ritter et al. 2020: IISPH as DFSPH, their k as σ = k/(2r)².
+    let cube = crate::load_scene_file(&dir.join("SurfaceTension_NoGravCube_ZR2020.json")).unwrap();
+    assert_eq!((cube.world.gravity, cube.world.fluid.surface_tension), (Vec3::ZERO, 0.1 / (4.0 * 0.02 * 0.02)));
+    let SolverConfig::Dfsph(p) = cube.world.solver else { panic!("{:?}", cube.world.solver) };
+    assert_eq!((p.max_density_error, p.max_iterations), (0.0001, 100));
     for name in ["Akinci2012", "Bender2019", "Koschier2017", "NoginaSellan2026"] {
         let grid = crate::load_scene_file(&dir.join(format!("GridModel_{name}.json"))).unwrap();
         assert_eq!(grid.world.fluid_particles.len(), 400, "GridModel_{name}");
