@@ -76,13 +76,33 @@ fn report(world: &World, r: Real) {
     let top_layer = mean(&|i| (interior(&p[i]) && p[i].y > top - r).then_some(p[i].y));
     let floor = mean(&|i| (p[i].y < d && interior(&p[i])).then_some(p[i].y));
     let wall = mean(&|i| (p[i].x < d && p[i].y > 4.0 * d && p[i].y < DEPTH - 4.0 * d).then_some(p[i].x));
+    let (recomputed, neighbours) =
+        brute_force_bulk(world, r, &|q| q.y > 0.3 * DEPTH && q.y < 0.5 * DEPTH && interior(q));
     let r = f64::from(r);
     println!(
         "t {:.2} s: bulk number density × (2r)³ {number_density:.4}, bulk SPH density {bulk_rho:.1} kg/m³, \
-         top layer + r − level {:+.2} r, first layer {:.2} r above the floor and {:.2} r off the wall",
+         top layer + r − level {:+.2} r, first layer {:.2} r above the floor and {:.2} r off the wall; \
+         mid-depth: density from the positions {recomputed:.2} kg/m³, {neighbours:.2} neighbours within 4r",
         world.time(),
         (top_layer + r - level) / r,
         floor / r,
         wall / r
     );
+}
+
+/// Mean SPH density recomputed from the positions by brute force (m Σ W over every particle, so no stale or
+/// reordered array can mislead) and the mean neighbour count within the support, over the particles `pick` keeps.
+fn brute_force_bulk(world: &World, r: Real, pick: &dyn Fn(&Vec3) -> bool) -> (f64, f64) {
+    let kernel = meniscus_sph::kernels::CubicSpline::new(4.0 * r);
+    let (p, mass) = (&world.particles().positions, world.particles().mass);
+    let (mut density, mut neighbours, mut count) = (0.0f64, 0usize, 0usize);
+    for x in p.iter().filter(|x| pick(x)) {
+        let near = p.iter().map(|y| (*x - *y).length()).filter(|&d| d < kernel.support());
+        for d in near {
+            density += f64::from(mass * kernel.w(d));
+            neighbours += usize::from(d > 0.0);
+        }
+        count += 1;
+    }
+    (density / count.max(1) as f64, neighbours as f64 / count.max(1) as f64)
 }
