@@ -408,8 +408,18 @@ mod tests {
         for solver in [
             SolverState::Stateless,
             SolverState::Muller2003 { clock: 1.0 / 3.0 },
-            SolverState::Grid(GridState { clock: 7.25, affine: Vec::new() }),
-            SolverState::Grid(GridState { clock: 1e-9, affine }),
+            SolverState::Grid(GridState { clock: 7.25, affine: Vec::new(), bodies: Vec::new() }),
+            SolverState::Grid(GridState { clock: 1e-9, affine: affine.clone(), bodies: Vec::new() }),
+            SolverState::Grid(GridState {
+                clock: 0.5,
+                affine,
+                bodies: vec![BodyState {
+                    position: Vec3::new(0.1, 0.2, -0.3),
+                    orientation: glam::Quat::from_rotation_y(0.4),
+                    linear_velocity: Vec3::new(0.0, -0.5, 1e-7),
+                    angular_velocity: Vec3::new(3.0, 0.0, -2.0),
+                }],
+            }),
         ] {
             let c = Checkpoint { world: WorldState { solver, ..sample().world }, ..sample() };
             assert_eq!(parse_checkpoint(&encode_checkpoint(&c)).unwrap(), c);

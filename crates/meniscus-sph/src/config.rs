@@ -677,13 +677,6 @@ fn validate_flip(p: &FlipParams, config: &WorldConfig) -> Result<(), ConfigError
             "no periodic axis with solver.method = \"flip\" (the grid solver's walls do not wrap)",
         ));
     }
-    if let Some(i) = config.solids.iter().position(|s| matches!(s.motion, crate::SolidMotion::Dynamic { .. })) {
-        return Err(invalid(
-            &format!("solids[{i}].dynamic"),
-            "a dynamic (two-way coupled) solid",
-            "a static or kinematic solid: the grid solver has no two-way rigid-body coupling yet; use \"dfsph\"",
-        ));
-    }
     let dx = p.cell_size_for(config.particle_radius);
     let cells = (config.container.size() / dx).ceil();
     let total = (cells.x as f64 + 2.0) * (cells.y as f64 + 2.0) * (cells.z as f64 + 2.0);

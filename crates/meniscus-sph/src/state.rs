@@ -96,6 +96,8 @@ pub struct GridState {
     pub clock: f64,
     /// APIC only: each marker's affine velocity matrix C (1/s, rows of ∇v; Jiang et al. 2015), empty for FLIP.
     pub affine: Vec<[Vec3; 3]>,
+    /// Each dynamic rigid body's state, in `[[solids]]` order of the dynamic ones (as [`DfsphState::bodies`]).
+    pub bodies: Vec<BodyState>,
 }
 
 /// The emission and removal bookkeeping of a world (see [`crate::emission`]).

@@ -161,16 +161,36 @@ pub fn friction_impulses(
     sum_in_chunks(fluid.x.len(), n, chunk)
 }
 
+/// The static boundary that penalty contacts push the bodies away from: the SPH solvers' boundary particles
+/// (and volume maps), or the grid solver's signed distance of the container and the static solids.
+pub(crate) trait ContactWalls: Sync {
+    /// Calls `f` with every static wall point a body particle at `x` (m) touches: within a particle diameter
+    /// 2 `radius` (m) of it.
+    fn for_each_wall_point(&self, x: Vec3, radius: Real, f: &mut dyn FnMut(Vec3));
+}
+
+impl ContactWalls for BoundaryParticles {
+    fn for_each_wall_point(&self, xb: Vec3, radius: Real, f: &mut dyn FnMut(Vec3)) {
+        self.grid.for_each_within(xb, 2.0 * radius, |_, xs| f(xs));
+        // Volume-map solids: a wall particle one radius below the surface.
+        self.maps().for_each_sample(xb, |s| {
+            if s.normal != Vec3::ZERO && s.distance < radius {
+                f(xb - (s.distance + radius) * s.normal);
+            }
+        });
+    }
+}
+
 /// Penalty contact force and torque (N, N·m) on dynamic solid `k`: a damped spring between each of its
 /// particles and every static boundary particle or particle of another solid closer than a particle diameter.
 /// Returns the total force, its torque about the centre of mass and the part of the force from the static
 /// boundary. `placed` holds the bounds of every solid's particles in the moving grid: the other solids are
 /// searched only when one of them comes within 1.5 d of this body (the search over the body's own particles
 /// is what costs; skipping it changes no sum).
-fn contact_force(
+fn contact_force<W: ContactWalls + ?Sized>(
     moving: &MovingBoundary,
     k: usize,
-    boundary: &BoundaryParticles,
+    boundary: &W,
     radius: Real,
     placed: &[Option<Aabb>],
 ) -> [Vec3; 3] {
@@ -213,13 +233,7 @@ fn contact_force(
             let xb = world(x0);
             let vb = body.point_velocity(xb);
             let mut walls = Vec3::ZERO;
-            boundary.grid.for_each_within(xb, d, |_, xs| walls += spring(xb, vb, xs, Vec3::ZERO, own_share));
-            // Volume-map solids: the same spring against a wall particle one radius below the surface.
-            boundary.maps().for_each_sample(xb, |s| {
-                if s.normal != Vec3::ZERO && s.distance < radius {
-                    walls += spring(xb, vb, xb - (s.distance + radius) * s.normal, Vec3::ZERO, own_share);
-                }
-            });
+            boundary.for_each_wall_point(xb, radius, &mut |xs| walls += spring(xb, vb, xs, Vec3::ZERO, own_share));
             let mut f = walls;
             if near_other {
                 moving.grid.for_each_within(xb, d * 1.5, |j, xs| {
@@ -256,6 +270,19 @@ pub fn advance_bodies(
     dt: Real,
     radius: Real,
 ) {
+    advance_bodies_with(moving, boundary, gravity, dt, radius, true);
+}
+
+/// [`advance_bodies`] against any static boundary; `relax` applies [`light_body_relaxation`] (the explicit
+/// coupling's stabilisation; an implicit coupling, whose fluid impulse already holds the added mass, passes false).
+pub(crate) fn advance_bodies_with<W: ContactWalls + ?Sized>(
+    moving: &mut MovingBoundary,
+    boundary: &W,
+    gravity: Vec3,
+    dt: Real,
+    radius: Real,
+    relax: bool,
+) {
     let impulses: Vec<(Vec3, Vec3)> =
         moving.solids.iter().map(|s| (s.fluid_impulse, s.fluid_angular_impulse)).collect();
     let fastest =
@@ -274,8 +301,11 @@ pub fn advance_bodies(
             (0..moving.solids.len()).map(|k| contact_force(moving, k, boundary, radius, &placed)).collect();
         for (k, s) in moving.solids.iter_mut().enumerate() {
             if let Driver::Dynamic { body, displaced_mass, wall_impulse, .. } = &mut s.driver {
-                let scale =
-                    if impulses[k].0 == Vec3::ZERO { 1.0 } else { light_body_relaxation(body.mass, *displaced_mass) };
+                let scale = if !relax || impulses[k].0 == Vec3::ZERO {
+                    1.0
+                } else {
+                    light_body_relaxation(body.mass, *displaced_mass)
+                };
                 let force = impulses[k].0 / dt + body.mass * gravity + contacts[k][0];
                 let torque = impulses[k].1 / dt + contacts[k][1];
                 body.integrate(scale * force, scale * torque, h);

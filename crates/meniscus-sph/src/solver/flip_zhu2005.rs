@@ -10,9 +10,13 @@
 //! 5. grid → markers (FLIP/PIC blend or APIC), markers advected by RK2 in the grid velocity, a path that enters a
 //!    solid stopped at its surface, and the few that end inside a solid put back out of it.
 //!
-//! Kinematic solids move through the grid as their signed distance, sampled finer than the cells (`solids.rs`); dynamic (two-way) bodies
-//! are not supported by this solver yet (a configuration error).
+//! Kinematic solids move through the grid as their signed distance, sampled finer than the cells (`solids.rs`).
+//! Dynamic (two-way coupled) bodies are in the pressure solve itself (`bodies.rs`, Batty, Bertails & Bridson
+//! 2007): the solve finds the pressure and the bodies' velocities together, then each body takes the step with
+//! that pressure's impulse, gravity and the rigid module's penalty contacts (`rigid::coupling`), and the grid
+//! follows it to its new pose before the markers move.
 
+mod bodies;
 mod extrapolate;
 mod mac;
 mod pressure;
@@ -25,11 +29,13 @@ use self::pressure::Poisson;
 use self::solids::GridSolids;
 use self::transfer::{Gather, Markers};
 use super::{Environment, FluidNeighbors, Solver, StepReport, max_speed};
+use crate::boundary::moving::Driver;
 use crate::boundary::sampling::SamplingParams;
 use crate::boundary::{MovingBoundary, SolidPose};
 use crate::kernels::CubicSpline;
 use crate::particles::{FluidParticles, PermuteScratch, permute_into, retain_by_mask};
-use crate::{ConfigError, FlipParams, FlipTransfer, GridState, Real, SolverState, Vec3, WorldConfig};
+use crate::rigid::coupling::advance_bodies_with;
+use crate::{ConfigError, FlipParams, FlipTransfer, GridState, Real, SolidMotion, SolverState, Vec3, WorldConfig};
 use rayon::prelude::*;
 
 /// The grid solver's state between steps and its reused buffers.
@@ -46,6 +52,8 @@ pub struct Flip {
     marker_spacing: Real,
     /// Simulated time (s), for the kinematic solids.
     time: f64,
+    /// The world has dynamic bodies (two-way coupled through the pressure solve).
+    coupled: bool,
     /// APIC's affine rows per marker (empty for FLIP).
     affine: Vec<[Vec3; 3]>,
     buffers: Buffers,
@@ -118,6 +126,7 @@ impl Flip {
             per_cell,
             marker_spacing,
             time: 0.0,
+            coupled: config.solids.iter().any(|s| matches!(s.motion, SolidMotion::Dynamic { .. })),
             affine,
             buffers: Buffers::default(),
             last: GridReport::default(),
@@ -162,7 +171,10 @@ impl Flip {
     }
 
     /// Gravity, the projection and the extrapolation on the grid velocity; the markers' density correction.
-    fn project(&mut self, gravity: Vec3, dt: Real, rest_density: Real) {
+    /// With dynamic bodies (their velocities the predicted U* on entry) the solve includes them: each body's
+    /// velocity becomes U* + ΔU, the faces it closes take it, and the pressure's impulses on the bodies are
+    /// returned (N·s, N·m·s about the centre of mass, in the order of the dynamic bodies).
+    fn project(&mut self, gravity: Vec3, dt: Real, rest_density: Real) -> Vec<(Vec3, Vec3)> {
         let b = &mut self.buffers;
         if self.params.transfer == FlipTransfer::Flip {
             b.before.clone_from(&b.velocity);
@@ -173,9 +185,26 @@ impl Flip {
         }
         let (grid, solids) = (&self.grid, &self.solids);
         let rhs = b.poisson.assemble(grid, &b.fraction, solids, Some(&b.velocity));
+        if self.coupled {
+            b.poisson.bodies = bodies::body_rows(grid, solids, &b.poisson.cells, &self.moving, rest_density);
+        }
         let tolerance = (self.params.pressure_tolerance * grid.dx / dt) as f64;
         let max = self.params.max_pressure_iterations;
         let (iterations, residual) = b.poisson.solve(&rhs, tolerance, max, &mut b.pressure);
+        let impulses: Vec<(Vec3, Vec3)> = b.poisson.bodies.iter().map(|body| body.impulse(&b.pressure)).collect();
+        if self.coupled {
+            let dynamic = self.moving.solids.iter_mut().filter_map(|s| match &mut s.driver {
+                Driver::Dynamic { body, .. } => Some(body),
+                Driver::Kinematic(_) => None,
+            });
+            for (body, (j, l)) in dynamic.zip(&impulses) {
+                body.linear_velocity += *j / body.mass;
+                body.angular_velocity += body.inverse_inertia_world() * *l;
+            }
+            let t_end = (self.time + dt as f64) as Real;
+            self.solids.face_velocities(&self.grid, t_end, &self.moving);
+        }
+        let (grid, solids) = (&self.grid, &self.solids);
         b.poisson.subtract_gradient(grid, &b.fraction, solids, &b.pressure, &mut b.velocity, &mut b.valid);
         let layers = self.params.cfl_cells.ceil() as usize + 2;
         extrapolate::extrapolate(grid, &mut b.velocity, &mut b.valid, layers, solids);
@@ -188,6 +217,7 @@ impl Flip {
             iterations,
             residual: (residual * dt as f64 / grid.dx as f64) as Real,
         };
+        impulses
     }
 
     /// The marker-density correction on the advected markers (Kugelstadt et al. 2019): markers are binned again,
@@ -216,6 +246,42 @@ impl Flip {
         let (x, v) = (&mut particles.positions, &mut particles.velocities);
         solids.clip_paths(grid, &b.starts, x);
         (solids.push_out(grid, margin, x, v), iterations)
+    }
+
+    /// Adds `dv` (m/s, gravity's Δt g) to every dynamic body's velocity: the U* the pressure solve starts from.
+    fn predict_bodies(&mut self, dv: Vec3) {
+        for s in &mut self.moving.solids {
+            if let Driver::Dynamic { body, .. } = &mut s.driver {
+                body.linear_velocity += dv;
+            }
+        }
+    }
+
+    /// Steps the dynamic bodies from their state `start` with the pressure's `impulses` of the solve (spread over
+    /// the step), gravity and the penalty contacts (the rigid module's sub-steps, against the container and the
+    /// static solids' signed distance and the other moving solids), then puts the grid's solids at the new poses.
+    fn advance_bodies(
+        &mut self,
+        start: &[crate::rigid::RigidBody],
+        impulses: &[(Vec3, Vec3)],
+        gravity: Vec3,
+        dt: Real,
+        radius: Real,
+        t_end: Real,
+    ) {
+        let dynamic = self.moving.solids.iter_mut().filter(|s| s.body().is_some());
+        for ((s, begin), &(j, l)) in dynamic.zip(start).zip(impulses) {
+            if let Driver::Dynamic { body, .. } = &mut s.driver {
+                *body = *begin;
+            }
+            (s.fluid_impulse, s.fluid_angular_impulse) = (j, l);
+        }
+        self.moving.place(t_end);
+        // Contacts keep half a particle radius of film beyond DFSPH's: a marker put back out of both the body and
+        // a wall (a quarter marker spacing from each) then fits between them instead of inside the body.
+        advance_bodies_with(&mut self.moving, &self.solids, gravity, dt, 1.5 * radius, false);
+        self.moving.place(t_end);
+        self.solids.update(&self.grid, t_end, &self.moving);
     }
 
     /// Grid → markers, advection, solids, and the markers' pressures.
@@ -289,14 +355,24 @@ impl Solver for Flip {
     }
 
     fn step(&mut self, particles: &mut FluidParticles, _neighbors: &FluidNeighbors, env: &Environment) -> StepReport {
-        let dt = self.time_step(max_speed(&particles.velocities), env.gravity, env.time_step.min_dt);
+        let mut v_max = max_speed(&particles.velocities);
+        if self.coupled {
+            v_max = v_max.max(self.moving.max_speed());
+        }
+        let dt = self.time_step(v_max, env.gravity, env.time_step.min_dt);
         let t_end = (self.time + dt as f64) as Real;
-        self.solids.update(&self.grid, t_end);
+        // The bodies' state at the start of the step, then their predicted velocity U* = U + Δt g for the solve.
+        let start: Vec<_> = self.moving.solids.iter().filter_map(|s| s.body().copied()).collect();
+        self.predict_bodies(env.gravity * dt);
+        self.solids.update(&self.grid, t_end, &self.moving);
         if !self.moving.is_empty() {
             self.moving.place(t_end);
         }
         self.splat_markers(particles);
-        self.project(env.gravity, dt, env.fluid.rest_density);
+        let impulses = self.project(env.gravity, dt, env.fluid.rest_density);
+        if self.coupled {
+            self.advance_bodies(&start, &impulses, env.gravity, dt, env.particle_radius, t_end);
+        }
         let pushed = self.update_markers(particles, dt);
         let (pushed_again, correction_iterations) = self.correct_density(particles);
         particles.densities.par_iter_mut().for_each(|d| *d = env.fluid.rest_density);
@@ -323,13 +399,17 @@ impl Solver for Flip {
         }
     }
 
-    /// The clock, and for APIC each marker's affine matrix.
+    /// The clock, for APIC each marker's affine matrix, and the dynamic bodies.
     fn save_state(&self) -> SolverState {
-        SolverState::Grid(GridState { clock: self.time, affine: self.affine.clone() })
+        SolverState::Grid(GridState {
+            clock: self.time,
+            affine: self.affine.clone(),
+            bodies: self.moving.dynamic_states(),
+        })
     }
 
     fn load_state(&mut self, state: SolverState, particles: usize) -> Result<(), String> {
-        let SolverState::Grid(GridState { clock, affine }) = state else {
+        let SolverState::Grid(GridState { clock, affine, bodies }) = state else {
             return Err(format!("{} cannot continue from {}", self.name(), state.kind()));
         };
         let apic = self.params.transfer == FlipTransfer::Apic;
@@ -337,6 +417,7 @@ impl Solver for Flip {
         if affine.len() != expected {
             return Err(format!("{} expects {expected} affine matrices, got {}", self.name(), affine.len()));
         }
+        self.moving.set_dynamic_states(&bodies)?;
         (self.time, self.affine) = (clock, affine);
         Ok(())
     }

@@ -7,6 +7,7 @@
 //! conjugate gradients with the modified incomplete Cholesky preconditioner MIC(0) (Bridson, "Fluid Simulation
 //! for Computer Graphics", 2nd ed., §5.4), in f64.
 
+use super::bodies::BodyRows;
 use super::mac::{FaceField, MacGrid};
 use super::solids::GridSolids;
 use crate::Real;
@@ -36,6 +37,9 @@ pub(crate) struct Poisson {
     /// solid): each makes the system singular (its pressure is known up to a constant), so its right-hand side is
     /// made zero-mean before a solve. Each entry lists the group's unknowns.
     closed: Vec<Vec<u32>>,
+    /// The dynamic bodies' low-rank terms J̃ (ρ₀ Δx³ M⁻¹) J̃ᵀ (`bodies.rs`), empty but for the pressure solve of
+    /// a world with dynamic bodies.
+    pub(crate) bodies: Vec<BodyRows>,
 }
 
 /// One liquid cell's row: diagonal, + neighbour coefficients, + and − neighbours, right-hand side.
@@ -66,11 +70,18 @@ impl Poisson {
             }
             f[0] + d[0] * (f[1] + d[1] * f[2])
         };
+        self.bodies.clear();
         self.unknown.clear();
         self.unknown.resize(grid.cells(), NONE);
         self.cells.clear();
-        for i in 0..fraction.len() {
-            if solids.liquid_fraction(fraction, i) >= 0.5 && solids.cell_is_open(grid, grid.cell_at(i)) {
+        let liquid =
+            |i: usize| solids.liquid_fraction(fraction, i) >= 0.5 && solids.cell_is_open(grid, grid.cell_at(i));
+        let mut mask: Vec<bool> = (0..fraction.len()).into_par_iter().map(liquid).collect();
+        if solids.has_bodies() {
+            self.wet_beside_bodies(grid, solids, &mut mask);
+        }
+        for (i, &is_liquid) in mask.iter().enumerate() {
+            if is_liquid {
                 self.unknown[i] = self.cells.len() as u32;
                 self.cells.push(i as u32);
             }
@@ -136,6 +147,25 @@ impl Poisson {
         self.find_closed_pockets();
         self.build_precon();
         rhs
+    }
+
+    /// Marks as liquid the open cells a dynamic body cuts that hold too few markers to count as liquid but lie
+    /// under the liquid's surface: beside a liquid cell, and with every neighbour across an open face liquid or
+    /// such a cell too. As air they would put p = 0 against the body (a sliver under its bottom holds no
+    /// marker), and the body's pressure force would lose the continuity its volume weights give it.
+    fn wet_beside_bodies(&self, grid: &MacGrid, solids: &GridSolids, mask: &mut [bool]) {
+        let liquid = &*mask;
+        let open_cut =
+            |i: usize| !liquid[i] && solids.cell_is_open(grid, grid.cell_at(i)) && solids.touches_body(grid, i);
+        let candidate: Vec<bool> = (0..liquid.len())
+            .into_par_iter()
+            .map(|i| open_cut(i) && solids.open_neighbours(grid, i).any(|m| liquid[m]))
+            .collect();
+        let wet: Vec<usize> = (0..liquid.len())
+            .into_par_iter()
+            .filter(|&i| candidate[i] && solids.open_neighbours(grid, i).all(|m| liquid[m] || candidate[m]))
+            .collect();
+        wet.into_iter().for_each(|i| mask[i] = true);
     }
 
     /// Groups the unknowns into connected components (face neighbours) and keeps those without an air face.
@@ -244,6 +274,9 @@ impl Poisson {
             }
             *o = v;
         });
+        for body in &self.bodies {
+            body.add_low_rank(s, out);
+        }
     }
 
     /// Solves A x = rhs (one value per liquid cell) to max |r| ≤ `tolerance`; returns the iterations and the

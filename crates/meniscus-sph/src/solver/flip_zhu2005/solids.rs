@@ -5,11 +5,12 @@
 //! markers' paths clipped at the solids' surface, or put back out of a solid that moved over them.
 
 use super::mac::{FaceField, MacGrid};
+use crate::boundary::MovingBoundary;
 use crate::boundary::mesh_distance::ClosedMesh;
 use crate::boundary::volume_map::distance_field::fill_signed_distance;
 use crate::boundary::volume_map::grid::SparseGrid;
 use crate::config::invalid;
-use crate::rigid::{Motion, Pose};
+use crate::rigid::{Motion, Pose, RigidBody};
 use crate::{Aabb, ConfigError, Real, Solid, SolidMotion, Vec3};
 use rayon::prelude::*;
 
@@ -27,8 +28,10 @@ struct MeshDistance {
     hi: Vec3,
     /// +1: solid inside the mesh; −1: solid outside it (`inside = true`, a container seen from inside).
     sign: Real,
-    /// The prescribed motion of a kinematic solid (static: `Motion::Static`).
+    /// The prescribed motion of a kinematic solid (static and dynamic: `Motion::Static`).
     motion: Motion,
+    /// A free rigid body: its pose and velocity come from the rigid-body state (`MovingBoundary`).
+    dynamic: bool,
     /// The mesh itself, for particles deeper inside than the stored band.
     mesh: ClosedMesh,
 }
@@ -52,7 +55,14 @@ impl MeshDistance {
             SolidMotion::Kinematic(m) => m.clone(),
             _ => Motion::Static,
         };
-        Ok(Self { grid, lo, hi, sign: if solid.inside { -1.0 } else { 1.0 }, motion, mesh: closed })
+        let dynamic = matches!(solid.motion, SolidMotion::Dynamic { .. });
+        Ok(Self { grid, lo, hi, sign: if solid.inside { -1.0 } else { 1.0 }, motion, dynamic, mesh: closed })
+    }
+
+    /// Never moves (neither kinematic nor dynamic).
+    #[inline]
+    fn fixed(&self) -> bool {
+        !self.dynamic && self.motion.is_static()
     }
 
     /// s at `x` in the initial frame (m, positive in the solid).
@@ -86,8 +96,17 @@ pub(crate) struct GridSolids {
     pub(crate) velocity: FaceField,
     /// Open fraction of every cell's volume.
     pub(crate) volume: Vec<Real>,
+    /// Per face, the index in `meshes` of the dynamic body whose velocity it took (`NO_BODY` for none); empty
+    /// without dynamic bodies.
+    pub(crate) owner: [Vec<u32>; 3],
     moving: bool,
+    /// With dynamic bodies: the moving meshes' s at the nodes for the last poses (m), so that only the faces
+    /// and cells a moving mesh comes near are computed again ([`Self::open_fractions`]).
+    moved_nodes: Option<Vec<Real>>,
 }
+
+/// No dynamic body owns the face.
+pub(crate) const NO_BODY: u32 = u32::MAX;
 
 impl GridSolids {
     /// The container walls and `solids` on `grid`. Errors name a mesh that is not closed.
@@ -97,7 +116,7 @@ impl GridSolids {
             .enumerate()
             .map(|(k, s)| MeshDistance::build(s, &format!("solids[{k}]"), grid.dx))
             .collect::<Result<Vec<_>, _>>()?;
-        let moving = meshes.iter().any(|m| !m.motion.is_static());
+        let moving = meshes.iter().any(|m| !m.fixed());
         let poses = vec![Pose::IDENTITY; meshes.len()];
         let mut out = Self {
             container,
@@ -107,8 +126,13 @@ impl GridSolids {
             open: FaceField::zeros(grid),
             velocity: FaceField::zeros(grid),
             volume: Vec::new(),
+            owner: [Vec::new(), Vec::new(), Vec::new()],
             moving,
+            moved_nodes: None,
         };
+        if solids.iter().any(|s| matches!(s.motion, SolidMotion::Dynamic { .. })) {
+            out.moved_nodes = Some(Vec::new());
+        }
         out.open_fractions(grid);
         Ok(out)
     }
@@ -118,11 +142,20 @@ impl GridSolids {
         container_distance(&self.container, x).max(self.mesh_distance(x))
     }
 
+    /// s of the moving (kinematic and dynamic) mesh solids alone at `x` (m; −∞ without any).
+    fn moving_distance(&self, x: Vec3) -> Real {
+        let mut s = Real::NEG_INFINITY;
+        for (m, pose) in self.meshes.iter().zip(&self.poses).filter(|(m, _)| !m.fixed()) {
+            s = s.max(m.distance(pose.rotation.inverse() * (x - pose.translation)));
+        }
+        s
+    }
+
     /// s of the mesh solids alone at `x` (m; −∞ without any).
     fn mesh_distance(&self, x: Vec3) -> Real {
         let mut s = Real::NEG_INFINITY;
         for (m, pose) in self.meshes.iter().zip(&self.poses) {
-            let local = if m.motion.is_static() { x } else { pose.rotation.inverse() * (x - pose.translation) };
+            let local = if m.fixed() { x } else { pose.rotation.inverse() * (x - pose.translation) };
             s = s.max(m.distance(local));
         }
         s
@@ -135,64 +168,135 @@ impl GridSolids {
         self.distance(x).max(container_distance(&self.container, x) + 1.0e-3 * grid.dx)
     }
 
-    /// Moves the moving solids to time `t` (s): poses, open fractions and face velocities.
-    pub(crate) fn update(&mut self, grid: &MacGrid, t: Real) {
+    /// Moves the moving solids to time `t` (s): poses (a dynamic body's from its state in `bodies`), open
+    /// fractions where a pose changed, and face velocities.
+    pub(crate) fn update(&mut self, grid: &MacGrid, t: Real, bodies: &MovingBoundary) {
         if !self.moving {
             return;
         }
-        self.poses = self.meshes.iter().map(|m| m.motion.pose_at(t)).collect();
-        self.open_fractions(grid);
+        let poses: Vec<Pose> = (0..self.meshes.len())
+            .map(|k| match self.meshes[k].dynamic {
+                true => bodies.solids.iter().find(|s| s.solid_index == k).map_or(Pose::IDENTITY, |s| s.pose(t)),
+                false => self.meshes[k].motion.pose_at(t),
+            })
+            .collect();
+        if poses != self.poses {
+            self.poses = poses;
+            self.open_fractions(grid);
+        }
+        self.face_velocities(grid, t, bodies);
+    }
+
+    /// The moving solids' velocity on every partly closed face at time `t` (s): that of the solid reaching deepest
+    /// over the face, v + ω × (x − c) for a dynamic body of `bodies` (which then owns the face).
+    pub(crate) fn face_velocities(&mut self, grid: &MacGrid, t: Real, bodies: &MovingBoundary) {
+        let rigid: Vec<Option<RigidBody>> = (0..self.meshes.len())
+            .map(|k| match self.meshes[k].dynamic {
+                true => bodies.solids.iter().find(|s| s.solid_index == k).and_then(|s| s.body().copied()),
+                false => None,
+            })
+            .collect();
+        let any_body = rigid.iter().any(Option::is_some);
         for a in 0..3 {
             let dims = grid.face_dims(a);
-            let (meshes, container, poses) = (&self.meshes, &self.container, &self.poses);
-            self.velocity.comp[a].par_iter_mut().zip(self.open.comp[a].par_iter()).enumerate().for_each(
-                |(f, (v, &open))| {
-                    *v = 0.0;
-                    if open >= 1.0 {
-                        return;
+            let (meshes, container, poses, rigid) = (&self.meshes, &self.container, &self.poses, &rigid);
+            let owner = &mut self.owner[a];
+            owner.clear();
+            if any_body {
+                owner.resize(self.open.comp[a].len(), NO_BODY);
+            }
+            let velocity = self.velocity.comp[a].par_iter_mut().zip(self.open.comp[a].par_iter());
+            let at = move |f: usize, v: &mut Real, open: Real| -> u32 {
+                *v = 0.0;
+                if open >= 1.0 {
+                    return NO_BODY;
+                }
+                let x = grid.face_position(a, [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])]);
+                // The solid reaching deepest over the face moves it.
+                let mut best = (Real::MIN, None);
+                for (k, (m, pose)) in meshes.iter().zip(poses).enumerate() {
+                    let s = m.distance(pose.rotation.inverse() * (x - pose.translation));
+                    if s > best.0 {
+                        best = (s, Some(k));
                     }
-                    let x = grid.face_position(a, [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])]);
-                    // The solid reaching deepest over the face moves it.
-                    let mut best = (Real::MIN, None);
-                    for (m, pose) in meshes.iter().zip(poses) {
-                        let s = m.distance(pose.rotation.inverse() * (x - pose.translation));
-                        if s > best.0 {
-                            best = (s, Some(m));
-                        }
+                }
+                let (s, Some(k)) = best else { return NO_BODY };
+                if s <= -grid.dx || s < container_distance(container, x) {
+                    return NO_BODY;
+                }
+                match &rigid[k] {
+                    Some(body) => {
+                        *v = body.point_velocity(x)[a];
+                        k as u32
                     }
-                    if let (s, Some(m)) = best
-                        && s > -grid.dx
-                        && s >= container_distance(container, x)
-                    {
-                        *v = m.motion.velocity_at(x, t).0[a];
+                    None => {
+                        *v = meshes[k].motion.velocity_at(x, t).0[a];
+                        NO_BODY
                     }
-                },
-            );
+                }
+            };
+            if any_body {
+                velocity.zip(owner.par_iter_mut()).enumerate().for_each(|(f, ((v, &open), o))| *o = at(f, v, open));
+            } else {
+                velocity.enumerate().for_each(|(f, (v, &open))| {
+                    at(f, v, open);
+                });
+            }
         }
+    }
+
+    /// The face position and the body (index in `meshes`) owning face `f` of axis `a`, if a dynamic one does.
+    #[inline]
+    pub(crate) fn face_owner(&self, a: usize, f: usize) -> Option<usize> {
+        self.owner[a].get(f).filter(|&&o| o != NO_BODY).map(|&o| o as usize)
+    }
+
+    /// s of the container and the static solids alone at `x` (m): what the dynamic bodies' contacts push against.
+    pub(crate) fn static_distance(&self, x: Vec3) -> Real {
+        let fixed = self.meshes.iter().filter(|m| m.fixed()).map(|m| m.distance(x));
+        fixed.fold(container_distance(&self.container, x), Real::max)
     }
 
     /// s at the nodes, then the open fraction of every face: from its four corners where one of them is farther
     /// than the face's diagonal from every surface (the face is then all on its side), else integrated over
     /// `SUB` × `SUB` sub-squares; near a mesh solid, at most the share of its flux lines no thin solid cuts.
+    /// With dynamic bodies, a face or cell whose lower corner is more than `reach` + Δx/2 outside (or inside)
+    /// the moving meshes both before and after the move keeps its value: every point its value depends on
+    /// lies within `reach` of that corner, where the moving meshes then stay Δx/2 from their surface (s is a
+    /// distance, clamped at 3 Δx), so they change neither a sign nor the max near another surface.
     fn open_fractions(&mut self, grid: &MacGrid) {
         let nd = grid.node_dims();
+        let at = |n: usize| grid.node_position([n % nd[0], (n / nd[0]) % nd[1], n / (nd[0] * nd[1])]);
         self.nodes = (0..nd[0] * nd[1] * nd[2])
             .into_par_iter()
-            .map(|n| {
-                let x = grid.node_position([n % nd[0], (n / nd[0]) % nd[1], n / (nd[0] * nd[1])]);
-                [self.face_distance(grid, x), self.mesh_distance(x)]
-            })
+            .map(|n| [self.face_distance(grid, at(n)), self.mesh_distance(at(n))])
             .collect();
-        let mut open = std::mem::take(&mut self.open);
-        let far = std::f32::consts::SQRT_2 * grid.dx;
         // The farthest point of the two cells beside a face from the face's nearest corner.
         let reach = 3.0f32.sqrt() * grid.dx;
+        let previous = self.moved_nodes.take();
+        if previous.is_some() {
+            self.moved_nodes =
+                Some((0..self.nodes.len()).into_par_iter().map(|n| self.moving_distance(at(n))).collect());
+        }
+        let clear = reach + 0.5 * grid.dx;
+        let keep = |n: usize| match (&previous, &self.moved_nodes) {
+            (Some(old), Some(new)) if !old.is_empty() => {
+                let (p, q) = (old[n], new[n]);
+                (p <= -clear && q <= -clear) || (p >= clear && q >= clear)
+            }
+            _ => false,
+        };
+        let mut open = std::mem::take(&mut self.open);
+        let far = std::f32::consts::SQRT_2 * grid.dx;
         for (a, comp) in open.comp.iter_mut().enumerate() {
             let dims = grid.face_dims(a);
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
             let this = &*self;
             comp.par_iter_mut().enumerate().for_each(|(f, w)| {
                 let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+                if keep(i[0] + nd[0] * (i[1] + nd[1] * i[2])) {
+                    return;
+                }
                 let corner = |db: usize, dc: usize| {
                     let mut v = i;
                     v[b] += db;
@@ -201,6 +305,10 @@ impl GridSolids {
                 };
                 let n = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
                 let s = n.map(|v| v[0]);
+                if let Some(volume) = this.body_face_weight(grid, a, i) {
+                    *w = volume;
+                    return;
+                }
                 // Fluid is where s < 0: the fraction of the face with −s > 0.
                 *w = if s.iter().any(|v| v.abs() >= far) {
                     fraction_inside(-s[0], -s[1], -s[2], -s[3])
@@ -213,7 +321,15 @@ impl GridSolids {
             });
         }
         self.open = open;
-        self.volume = (0..grid.cells()).into_par_iter().map(|i| self.open_volume(grid, grid.cell_at(i))).collect();
+        let mut volume = std::mem::take(&mut self.volume);
+        volume.resize(grid.cells(), 0.0);
+        volume.par_iter_mut().enumerate().for_each(|(i, v)| {
+            let c = grid.cell_at(i);
+            if !keep(c[0] + nd[0] * (c[1] + nd[1] * c[2])) {
+                *v = self.open_volume(grid, c);
+            }
+        });
+        self.volume = volume;
     }
 
     /// The open fraction of cell `c`'s volume: from a corner farther than the cell's diagonal from every
@@ -268,6 +384,7 @@ impl GridSolids {
     fn unblocked_lines(&self, grid: &MacGrid, x0: Vec3, a: usize, b: usize, c: usize) -> Real {
         let h = grid.dx / SUB as Real;
         let samples = 4 * SUB;
+        let (step, trace) = (2.0 * grid.dx / samples as Real, self.moved_nodes.is_some());
         let mut open = 0;
         for j in 0..SUB {
             for k in 0..SUB {
@@ -276,10 +393,12 @@ impl GridSolids {
                 x[c] += (k as Real + 0.5) * h;
                 // Fluid, then solid, then fluid again along the line.
                 let (mut fluid, mut solid, mut blocked) = (false, false, false);
-                for q in 0..=samples {
+                let mut q = 0;
+                while q <= samples {
                     let mut p = x;
                     p[a] += (q as Real / samples as Real * 2.0 - 1.0) * grid.dx;
-                    if self.distance(p) > 0.0 {
+                    let s = self.distance(p);
+                    if s > 0.0 {
                         solid |= fluid;
                     } else if solid {
                         blocked = true;
@@ -287,11 +406,77 @@ impl GridSolids {
                     } else {
                         fluid = true;
                     }
+                    // With dynamic bodies, the samples closer than |s| / 2 have the same side (s is a distance):
+                    // skipping them changes nothing above.
+                    q += if trace { ((0.5 * s.abs() / step) as usize).max(1) } else { 1 };
                 }
                 open += usize::from(!blocked);
             }
         }
         open as Real / (SUB * SUB) as Real
+    }
+
+    /// The weight of face `i` of axis `a` when a dynamic body reaches into its control volume (the cell-sized
+    /// box centred on the face) and no other solid does: the open fraction of that volume, from `SUB`³ samples
+    /// (Batty, Bertails & Bridson 2007, §5: volume weights, so that the pressure's force on a body varies
+    /// continuously with its position; a face's open area would jump as a flat side crosses it). None elsewhere.
+    fn body_face_weight(&self, grid: &MacGrid, a: usize, i: [usize; 3]) -> Option<Real> {
+        if !self.has_bodies() {
+            return None;
+        }
+        let x = grid.face_position(a, i);
+        let half_diagonal = 0.5 * 3.0f32.sqrt() * grid.dx;
+        let (mut body, mut other) = (Real::NEG_INFINITY, container_distance(&self.container, x));
+        for (m, pose) in self.meshes.iter().zip(&self.poses) {
+            let s = m.distance(pose.rotation.inverse() * (x - pose.translation));
+            if m.dynamic { body = body.max(s) } else { other = other.max(s) }
+        }
+        if body <= -half_diagonal || other > -half_diagonal {
+            return None;
+        }
+        let h = grid.dx / SUB as Real;
+        let corner = x - Vec3::splat(0.5 * grid.dx);
+        let mut open = 0;
+        for k in 0..SUB * SUB * SUB {
+            let q = Vec3::new((k % SUB) as Real, ((k / SUB) % SUB) as Real, (k / (SUB * SUB)) as Real);
+            open += usize::from(self.distance(corner + (q + 0.5) * h) <= 0.0);
+        }
+        Some(open as Real / (SUB * SUB * SUB) as Real)
+    }
+
+    /// The world has dynamic bodies.
+    pub(crate) fn has_bodies(&self) -> bool {
+        self.moved_nodes.is_some()
+    }
+
+    /// True when a dynamic body owns some face of cell `i`.
+    pub(crate) fn touches_body(&self, grid: &MacGrid, i: usize) -> bool {
+        Self::cell_faces(grid, i).into_iter().any(|(a, f, _)| self.face_owner(a, f).is_some())
+    }
+
+    /// The face-neighbours of cell `i` across its partly open faces.
+    pub(crate) fn open_neighbours(&self, grid: &MacGrid, i: usize) -> impl Iterator<Item = usize> {
+        let faces = Self::cell_faces(grid, i);
+        let open = faces.map(|(a, f, _)| self.open.comp[a][f] > 0.0);
+        faces.into_iter().zip(open).filter(|(_, o)| *o).filter_map(|((_, _, m), _)| m)
+    }
+
+    /// Axis, face index and the neighbour's cell index (None beyond the grid) of the six faces of cell `i`.
+    fn cell_faces(grid: &MacGrid, i: usize) -> [(usize, usize, Option<usize>); 6] {
+        let c = grid.cell_at(i);
+        std::array::from_fn(|k| {
+            let (a, plus) = (k / 2, k % 2 == 1);
+            let d = grid.face_dims(a);
+            let lo = c[0] + d[0] * (c[1] + d[1] * c[2]);
+            let f = if plus { lo + [1, d[0], d[0] * d[1]][a] } else { lo };
+            let x = c[a] as isize + if plus { 1 } else { -1 };
+            let m = (x >= 0 && x < grid.n[a] as isize).then(|| {
+                let mut m = c;
+                m[a] = x as usize;
+                grid.cell_index(m)
+            });
+            (a, f, m)
+        })
     }
 
     /// True when some face of cell `c` is at least partly open to the fluid (false inside a solid).
