@@ -3,9 +3,9 @@
 //! solver aborts past its speed limit), without a marker outside the container and none deeper than a tenth of a
 //! cell inside a static solid (blob_bath's blob has parts thinner than two cells: issue 18), and the liquid
 //! volume the grid sees stays within 1 % of the first step's at the end (the transient during impacts is
-//! reported and bounded as measured). The one scene with a two-way coupled body, floating_boxes, must be refused
-//! with a message naming the dynamic solid, and the one with surface tension, zero_gravity_drop, with one naming
-//! `fluid.surface_tension` (DFSPH only).
+//! reported and bounded as measured). floating_boxes' two-way coupled boxes (in the pressure solve) must also
+//! keep every marker out of them (a tenth of a cell, as for static solids). The one scene with surface tension,
+//! zero_gravity_drop, must be refused with a message naming `fluid.surface_tension` (DFSPH only).
 
 use meniscus_io::scene::with_solver_method;
 use meniscus_io::{BUILTIN_SCENES, parse_scene};
@@ -26,14 +26,8 @@ fn every_built_in_scene_runs_on_the_grid_solver() {
     for builtin in BUILTIN_SCENES {
         let name = builtin.name;
         let text = with_solver_method(builtin.toml, "flip").unwrap();
-        let dynamic = builtin.toml.contains("dynamic = true");
         let tension = builtin.toml.contains("\nsurface_tension = ");
         let scene = match parse_scene(&text, &format!("builtin:{name}"), name, None) {
-            Err(e) if dynamic => {
-                println!("{name}: refused: {e}");
-                assert!(e.to_string().contains("solids[0].dynamic"), "{name}: {e}");
-                continue;
-            }
             Err(e) if tension => {
                 println!("{name}: refused: {e}");
                 assert!(e.to_string().contains("fluid.surface_tension"), "{name}: {e}");
@@ -41,7 +35,6 @@ fn every_built_in_scene_runs_on_the_grid_solver() {
             }
             parsed => parsed.unwrap_or_else(|e| panic!("{name}: {e}")),
         };
-        assert!(!scene.world.solids.iter().any(|s| matches!(s.motion, SolidMotion::Dynamic { .. })), "{name}");
         let volume_bound = VOLUME_SCENES.iter().find(|(n, _)| *n == name).map(|&(_, b)| b);
         let until = if volume_bound.is_some() { 4.0 } else { scene.end_time.min(0.5) };
         let mut world = World::new(scene.world.clone()).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -68,6 +61,9 @@ fn every_built_in_scene_runs_on_the_grid_solver() {
             .map(|(m, _)| m)
             .collect();
         let (deepest, inside) = deepest_inside(&world.particles().positions, &statics);
+        let bodies: Vec<_> =
+            world.solid_poses().iter().zip(world.solid_meshes()).filter(|(p, _)| p.dynamic).map(|(_, m)| m).collect();
+        let (deepest_body, inside_body) = deepest_inside(&world.particles().positions, &bodies);
         let dx = scene.world.support_radius();
         println!(
             "{name}: {} markers, {} steps to t = {:.2} s in {:.1} s; {outside} outside, {inside} inside a static solid \
@@ -83,9 +79,16 @@ fn every_built_in_scene_runs_on_the_grid_solver() {
             100.0 * lowest,
             100.0 * highest
         );
-        if outside > 0 || deepest > 0.1 * dx {
+        if !bodies.is_empty() {
+            println!(
+                "{name}: {inside_body} markers inside a dynamic body at the end, the deepest {:.2} cells",
+                deepest_body / dx
+            );
+        }
+        if outside > 0 || deepest > 0.1 * dx || deepest_body > 0.1 * dx {
             failures.push(format!(
-                "{name}: {outside} markers outside the container, {inside} inside a solid, {deepest} m deep"
+                "{name}: {outside} markers outside the container, {inside} inside a solid, {deepest} m deep, \
+                 {inside_body} inside a body, {deepest_body} m deep"
             ));
         }
         if let Some(bound) = volume_bound
