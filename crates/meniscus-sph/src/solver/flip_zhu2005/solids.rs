@@ -13,6 +13,8 @@ use crate::rigid::{Motion, Pose};
 use crate::{Aabb, ConfigError, Real, Solid, SolidMotion, Vec3};
 use rayon::prelude::*;
 
+mod moving;
+
 /// Samples of the mesh solids' distance per cell edge, and sub-squares per face edge near a surface.
 pub(crate) const SUB: usize = 4;
 /// Depth into a solid (cells) beyond which its stored distance (3 cells deep) has no gradient to follow.
@@ -27,8 +29,10 @@ struct MeshDistance {
     hi: Vec3,
     /// +1: solid inside the mesh; −1: solid outside it (`inside = true`, a container seen from inside).
     sign: Real,
-    /// The prescribed motion of a kinematic solid (static: `Motion::Static`).
+    /// The prescribed motion of a kinematic solid (static and dynamic: `Motion::Static`).
     motion: Motion,
+    /// A free rigid body: its pose and velocity come from the rigid-body state (`MovingBoundary`).
+    dynamic: bool,
     /// The mesh itself, for particles deeper inside than the stored band.
     mesh: ClosedMesh,
 }
@@ -52,7 +56,14 @@ impl MeshDistance {
             SolidMotion::Kinematic(m) => m.clone(),
             _ => Motion::Static,
         };
-        Ok(Self { grid, lo, hi, sign: if solid.inside { -1.0 } else { 1.0 }, motion, mesh: closed })
+        let dynamic = matches!(solid.motion, SolidMotion::Dynamic { .. });
+        Ok(Self { grid, lo, hi, sign: if solid.inside { -1.0 } else { 1.0 }, motion, dynamic, mesh: closed })
+    }
+
+    /// Never moves (neither kinematic nor dynamic).
+    #[inline]
+    fn fixed(&self) -> bool {
+        !self.dynamic && self.motion.is_static()
     }
 
     /// s at `x` in the initial frame (m, positive in the solid).
@@ -86,8 +97,17 @@ pub(crate) struct GridSolids {
     pub(crate) velocity: FaceField,
     /// Open fraction of every cell's volume.
     pub(crate) volume: Vec<Real>,
+    /// Per face, the index in `meshes` of the dynamic body whose velocity it took (`NO_BODY` for none); empty
+    /// without dynamic bodies.
+    pub(crate) owner: [Vec<u32>; 3],
     moving: bool,
+    /// With dynamic bodies: the moving meshes' s at the nodes for the last poses (m), so that only the faces
+    /// and cells a moving mesh comes near are computed again ([`Self::open_fractions`]).
+    moved_nodes: Option<Vec<Real>>,
 }
+
+/// No dynamic body owns the face.
+pub(crate) const NO_BODY: u32 = u32::MAX;
 
 impl GridSolids {
     /// The container walls and `solids` on `grid`. Errors name a mesh that is not closed.
@@ -97,7 +117,7 @@ impl GridSolids {
             .enumerate()
             .map(|(k, s)| MeshDistance::build(s, &format!("solids[{k}]"), grid.dx))
             .collect::<Result<Vec<_>, _>>()?;
-        let moving = meshes.iter().any(|m| !m.motion.is_static());
+        let moving = meshes.iter().any(|m| !m.fixed());
         let poses = vec![Pose::IDENTITY; meshes.len()];
         let mut out = Self {
             container,
@@ -107,8 +127,13 @@ impl GridSolids {
             open: FaceField::zeros(grid),
             velocity: FaceField::zeros(grid),
             volume: Vec::new(),
+            owner: [Vec::new(), Vec::new(), Vec::new()],
             moving,
+            moved_nodes: None,
         };
+        if solids.iter().any(|s| matches!(s.motion, SolidMotion::Dynamic { .. })) {
+            out.moved_nodes = Some(Vec::new());
+        }
         out.open_fractions(grid);
         Ok(out)
     }
@@ -122,7 +147,7 @@ impl GridSolids {
     fn mesh_distance(&self, x: Vec3) -> Real {
         let mut s = Real::NEG_INFINITY;
         for (m, pose) in self.meshes.iter().zip(&self.poses) {
-            let local = if m.motion.is_static() { x } else { pose.rotation.inverse() * (x - pose.translation) };
+            let local = if m.fixed() { x } else { pose.rotation.inverse() * (x - pose.translation) };
             s = s.max(m.distance(local));
         }
         s
@@ -135,64 +160,46 @@ impl GridSolids {
         self.distance(x).max(container_distance(&self.container, x) + 1.0e-3 * grid.dx)
     }
 
-    /// Moves the moving solids to time `t` (s): poses, open fractions and face velocities.
-    pub(crate) fn update(&mut self, grid: &MacGrid, t: Real) {
-        if !self.moving {
-            return;
-        }
-        self.poses = self.meshes.iter().map(|m| m.motion.pose_at(t)).collect();
-        self.open_fractions(grid);
-        for a in 0..3 {
-            let dims = grid.face_dims(a);
-            let (meshes, container, poses) = (&self.meshes, &self.container, &self.poses);
-            self.velocity.comp[a].par_iter_mut().zip(self.open.comp[a].par_iter()).enumerate().for_each(
-                |(f, (v, &open))| {
-                    *v = 0.0;
-                    if open >= 1.0 {
-                        return;
-                    }
-                    let x = grid.face_position(a, [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])]);
-                    // The solid reaching deepest over the face moves it.
-                    let mut best = (Real::MIN, None);
-                    for (m, pose) in meshes.iter().zip(poses) {
-                        let s = m.distance(pose.rotation.inverse() * (x - pose.translation));
-                        if s > best.0 {
-                            best = (s, Some(m));
-                        }
-                    }
-                    if let (s, Some(m)) = best
-                        && s > -grid.dx
-                        && s >= container_distance(container, x)
-                    {
-                        *v = m.motion.velocity_at(x, t).0[a];
-                    }
-                },
-            );
-        }
-    }
-
     /// s at the nodes, then the open fraction of every face: from its four corners where one of them is farther
     /// than the face's diagonal from every surface (the face is then all on its side), else integrated over
     /// `SUB` × `SUB` sub-squares; near a mesh solid, at most the share of its flux lines no thin solid cuts.
+    /// With dynamic bodies, a face or cell whose lower corner is more than `reach` + Δx/2 outside (or inside)
+    /// the moving meshes both before and after the move keeps its value: every point its value depends on
+    /// lies within `reach` of that corner, where the moving meshes then stay Δx/2 from their surface (s is a
+    /// distance, clamped at 3 Δx), so they change neither a sign nor the max near another surface.
     fn open_fractions(&mut self, grid: &MacGrid) {
         let nd = grid.node_dims();
+        let at = |n: usize| grid.node_position([n % nd[0], (n / nd[0]) % nd[1], n / (nd[0] * nd[1])]);
         self.nodes = (0..nd[0] * nd[1] * nd[2])
             .into_par_iter()
-            .map(|n| {
-                let x = grid.node_position([n % nd[0], (n / nd[0]) % nd[1], n / (nd[0] * nd[1])]);
-                [self.face_distance(grid, x), self.mesh_distance(x)]
-            })
+            .map(|n| [self.face_distance(grid, at(n)), self.mesh_distance(at(n))])
             .collect();
-        let mut open = std::mem::take(&mut self.open);
-        let far = std::f32::consts::SQRT_2 * grid.dx;
         // The farthest point of the two cells beside a face from the face's nearest corner.
         let reach = 3.0f32.sqrt() * grid.dx;
+        let previous = self.moved_nodes.take();
+        if previous.is_some() {
+            self.moved_nodes =
+                Some((0..self.nodes.len()).into_par_iter().map(|n| self.moving_distance(at(n))).collect());
+        }
+        let clear = reach + 0.5 * grid.dx;
+        let keep = |n: usize| match (&previous, &self.moved_nodes) {
+            (Some(old), Some(new)) if !old.is_empty() => {
+                let (p, q) = (old[n], new[n]);
+                (p <= -clear && q <= -clear) || (p >= clear && q >= clear)
+            }
+            _ => false,
+        };
+        let mut open = std::mem::take(&mut self.open);
+        let far = std::f32::consts::SQRT_2 * grid.dx;
         for (a, comp) in open.comp.iter_mut().enumerate() {
             let dims = grid.face_dims(a);
             let (b, c) = ((a + 1) % 3, (a + 2) % 3);
             let this = &*self;
             comp.par_iter_mut().enumerate().for_each(|(f, w)| {
                 let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+                if keep(i[0] + nd[0] * (i[1] + nd[1] * i[2])) {
+                    return;
+                }
                 let corner = |db: usize, dc: usize| {
                     let mut v = i;
                     v[b] += db;
@@ -201,6 +208,10 @@ impl GridSolids {
                 };
                 let n = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
                 let s = n.map(|v| v[0]);
+                if let Some(volume) = this.body_face_weight(grid, a, i) {
+                    *w = volume;
+                    return;
+                }
                 // Fluid is where s < 0: the fraction of the face with −s > 0.
                 *w = if s.iter().any(|v| v.abs() >= far) {
                     fraction_inside(-s[0], -s[1], -s[2], -s[3])
@@ -213,7 +224,15 @@ impl GridSolids {
             });
         }
         self.open = open;
-        self.volume = (0..grid.cells()).into_par_iter().map(|i| self.open_volume(grid, grid.cell_at(i))).collect();
+        let mut volume = std::mem::take(&mut self.volume);
+        volume.resize(grid.cells(), 0.0);
+        volume.par_iter_mut().enumerate().for_each(|(i, v)| {
+            let c = grid.cell_at(i);
+            if !keep(c[0] + nd[0] * (c[1] + nd[1] * c[2])) {
+                *v = self.open_volume(grid, c);
+            }
+        });
+        self.volume = volume;
     }
 
     /// The open fraction of cell `c`'s volume: from a corner farther than the cell's diagonal from every
@@ -268,6 +287,7 @@ impl GridSolids {
     fn unblocked_lines(&self, grid: &MacGrid, x0: Vec3, a: usize, b: usize, c: usize) -> Real {
         let h = grid.dx / SUB as Real;
         let samples = 4 * SUB;
+        let (step, trace) = (2.0 * grid.dx / samples as Real, self.moved_nodes.is_some());
         let mut open = 0;
         for j in 0..SUB {
             for k in 0..SUB {
@@ -276,10 +296,12 @@ impl GridSolids {
                 x[c] += (k as Real + 0.5) * h;
                 // Fluid, then solid, then fluid again along the line.
                 let (mut fluid, mut solid, mut blocked) = (false, false, false);
-                for q in 0..=samples {
+                let mut q = 0;
+                while q <= samples {
                     let mut p = x;
                     p[a] += (q as Real / samples as Real * 2.0 - 1.0) * grid.dx;
-                    if self.distance(p) > 0.0 {
+                    let s = self.distance(p);
+                    if s > 0.0 {
                         solid |= fluid;
                     } else if solid {
                         blocked = true;
@@ -287,6 +309,9 @@ impl GridSolids {
                     } else {
                         fluid = true;
                     }
+                    // With dynamic bodies, the samples closer than |s| / 2 have the same side (s is a distance):
+                    // skipping them changes nothing above.
+                    q += if trace { ((0.5 * s.abs() / step) as usize).max(1) } else { 1 };
                 }
                 open += usize::from(!blocked);
             }
