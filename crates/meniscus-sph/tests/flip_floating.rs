@@ -4,7 +4,7 @@
 
 mod common;
 
-use meniscus_sph::boundary::SolidPose;
+use meniscus_sph::SolidPose;
 use meniscus_sph::{Aabb, FlipParams, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3, World};
 
 fn b(min: [Real; 3], max: [Real; 3]) -> Aabb {
