@@ -17,7 +17,7 @@ use super::TriangleMesh;
 use super::mesh_distance::{ClosedMesh, MeshError};
 use crate::kernels::CubicSpline;
 use crate::{Real, Vec3};
-use grid::{BLOCK_NODES, FLUID, Node, SOLID, SparseGrid, catmull_rom};
+use grid::{BLOCK_NODES, FLUID, LinearPhi, Node, SOLID, SparseGrid, catmull_rom};
 pub(crate) use planar::PlanarProfiles;
 use quadrature::Quadrature;
 use rayon::prelude::*;
@@ -284,12 +284,16 @@ fn integrate(grid: &mut SparseGrid, quadrature: &Quadrature) {
         .par_iter()
         .map(|&(block, slot)| {
             let b = g.block_at(block);
+            // Every ray of the block's nodes stays within the support: copy φ there once (bit-identical samples).
+            let margin = (h / g.spacing).ceil() as isize + 2;
+            let lo = b.map(|c| (c * grid::BLOCK) as isize - margin);
+            let window = g.window(lo, [grid::BLOCK + 2 * margin as usize; 3]);
             let nodes = (0..BLOCK_NODES)
                 .map(|k| {
                     let l = [k % grid::BLOCK, (k / grid::BLOCK) % grid::BLOCK, k / (grid::BLOCK * grid::BLOCK)];
                     let n = [0, 1, 2].map(|a| b[a] * grid::BLOCK + l[a]);
                     let mut node = g.values[slot as usize * BLOCK_NODES + k];
-                    node_integrals(g, quadrature, n, &mut node, h);
+                    node_integrals(g, &window, quadrature, n, &mut node, h);
                     node
                 })
                 .collect();
@@ -301,7 +305,7 @@ fn integrate(grid: &mut SparseGrid, quadrature: &Quadrature) {
     }
 }
 
-fn node_integrals(g: &SparseGrid, q: &Quadrature, n: [usize; 3], node: &mut Node, h: Real) {
+fn node_integrals(g: &SparseGrid, phi: &impl LinearPhi, q: &Quadrature, n: [usize; 3], node: &mut Node, h: Real) {
     // Beyond the support, or marked flat by the distance pass (one plane within the band): no excess.
     if node.phi.abs() >= h || node.excess.is_nan() {
         (node.excess, node.friction) = (0.0, [0.0; 2]);
@@ -315,11 +319,11 @@ fn node_integrals(g: &SparseGrid, q: &Quadrature, n: [usize; 3], node: &mut Node
         g.node(hi).phi - g.node(lo).phi
     };
     let normal = Vec3::new(diff(0), diff(1), diff(2)).normalize_or_zero();
-    if normal == Vec3::ZERO || q.is_flat(g, g.position(n), node.phi, normal) {
+    if normal == Vec3::ZERO || q.is_flat(phi, g.position(n), node.phi, normal) {
         (node.excess, node.friction) = (0.0, [0.0; 2]);
         return;
     }
-    let integrals = q.integrate(g, g.position(n), node.phi, normal);
+    let integrals = q.integrate(phi, g.position(n), node.phi, normal);
     node.excess = integrals.volume - integrals.flat_volume;
     let excess: [Real; 6] = std::array::from_fn(|k| integrals.friction[k] - integrals.flat_friction[k]);
     node.friction = normal_and_tangential(&excess, normal);

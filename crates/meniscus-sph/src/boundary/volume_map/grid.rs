@@ -153,9 +153,81 @@ impl SparseGrid {
         [0isize, 1, 2, 3, 4, 5, 6, 7].map(|k| self.node([b[0] + (k & 1), b[1] + ((k >> 1) & 1), b[2] + (k >> 2)]).phi)
     }
 
+    /// Node range `lo .. lo + dims` copied densely (`node`'s values, so clamping and constant blocks included).
+    pub(crate) fn window(&self, lo: [isize; 3], dims: [usize; 3]) -> DenseWindow<'_> {
+        let mut phi = Vec::with_capacity(dims[0] * dims[1] * dims[2]);
+        for k in 0..dims[2] as isize {
+            for j in 0..dims[1] as isize {
+                for i in 0..dims[0] as isize {
+                    phi.push(self.node([lo[0] + i, lo[1] + j, lo[2] + k]).phi);
+                }
+            }
+        }
+        DenseWindow { grid: self, lo, dims, phi }
+    }
+
     /// Bytes held by the stored blocks and the table.
     pub(crate) fn bytes(&self) -> usize {
         self.values.len() * std::mem::size_of::<Node>() + self.table.len() * 4
+    }
+}
+
+/// Trilinear φ (m) at a point, from a grid or a dense window of it.
+pub(crate) trait LinearPhi {
+    /// Node spacing (m).
+    fn spacing(&self) -> Real;
+    /// Trilinear interpolation of φ at `p` (m).
+    fn phi_linear(&self, p: Vec3) -> Real;
+}
+
+impl LinearPhi for SparseGrid {
+    fn spacing(&self) -> Real {
+        self.spacing
+    }
+
+    #[inline]
+    fn phi_linear(&self, p: Vec3) -> Real {
+        SparseGrid::phi_linear(self, p)
+    }
+}
+
+/// φ of a box of nodes copied out of a [`SparseGrid`], so that the many trilinear samples of one block's
+/// quadrature index an array instead of the block table. Same arithmetic as [`SparseGrid::phi_linear`], so the
+/// same values to the bit; points whose corners leave the box fall back to the grid.
+pub(crate) struct DenseWindow<'a> {
+    grid: &'a SparseGrid,
+    lo: [isize; 3],
+    dims: [usize; 3],
+    phi: Vec<Real>,
+}
+
+impl LinearPhi for DenseWindow<'_> {
+    fn spacing(&self) -> Real {
+        self.grid.spacing
+    }
+
+    #[inline]
+    fn phi_linear(&self, p: Vec3) -> Real {
+        let g = self.grid;
+        let u = (p - g.origin) * g.inv_spacing;
+        // floor by truncation (exact for |u| < 2²³, as every node index is), without the libm call.
+        let floor = |v: Real| {
+            let f = v as i32 as Real;
+            if f > v { f - 1.0 } else { f }
+        };
+        let base = Vec3::new(floor(u.x), floor(u.y), floor(u.z));
+        let t = u - base;
+        let d = [base.x as isize - self.lo[0], base.y as isize - self.lo[1], base.z as isize - self.lo[2]];
+        let outside = |a: usize| d[a] < 0 || d[a] + 1 >= self.dims[a] as isize;
+        if outside(0) || outside(1) || outside(2) {
+            return g.phi_linear(p);
+        }
+        let (nx, nxy) = (self.dims[0], self.dims[0] * self.dims[1]);
+        let c = &self.phi[d[2] as usize * nxy + d[1] as usize * nx + d[0] as usize..];
+        let lerp = |a: Real, b: Real, t: Real| a + (b - a) * t;
+        let (x0, x1) = (lerp(c[0], c[1], t.x), lerp(c[nx], c[nx + 1], t.x));
+        let (x2, x3) = (lerp(c[nxy], c[nxy + 1], t.x), lerp(c[nxy + nx], c[nxy + nx + 1], t.x));
+        lerp(lerp(x0, x1, t.y), lerp(x2, x3, t.y), t.z)
     }
 }
 

@@ -14,7 +14,7 @@
 //! form), the friction's by three-point Gauss–Legendre per interval. The same rays and segments integrate the
 //! half-space behind the node's tangent plane, and the map keeps the difference ([`NodeIntegrals`]).
 
-use super::grid::SparseGrid;
+use super::grid::LinearPhi;
 use crate::boundary::morris::BETA_MAX;
 use crate::boundary::wall_tables::FRICTION_EPS;
 use crate::kernels::CubicSpline;
@@ -78,7 +78,7 @@ impl Quadrature {
 
     /// The integrals at `x` (m), whose signed distance is `phi_x` (m, positive in the fluid) and surface normal
     /// `normal` (unit, into the fluid), from `grid`'s φ.
-    pub(crate) fn integrate(&self, grid: &SparseGrid, x: Vec3, phi_x: Real, normal: Vec3) -> NodeIntegrals {
+    pub(crate) fn integrate(&self, grid: &impl LinearPhi, x: Vec3, phi_x: Real, normal: Vec3) -> NodeIntegrals {
         let ds = self.kernel.support() / RAY_SAMPLES as Real;
         let mut out = NodeIntegrals::default();
         for &(u, weight) in &self.directions {
@@ -122,9 +122,9 @@ impl Quadrature {
     /// directions × 3 radii within the support: then the node's excess is zero and its quadrature is skipped (most
     /// nodes of a tank lie against one face only). Within the support the two must agree to 1 % of a node spacing;
     /// farther out only their sign matters.
-    pub(crate) fn is_flat(&self, grid: &SparseGrid, x: Vec3, phi_x: Real, normal: Vec3) -> bool {
+    pub(crate) fn is_flat(&self, grid: &impl LinearPhi, x: Vec3, phi_x: Real, normal: Vec3) -> bool {
         let h = self.kernel.support();
-        let tolerance = 0.01 * grid.spacing;
+        let tolerance = 0.01 * grid.spacing();
         (0..27).filter(|&k| k != 13).all(|k| {
             let u = Vec3::new((k % 3) as Real - 1.0, ((k / 3) % 3) as Real - 1.0, (k / 9) as Real - 1.0).normalize();
             [h / 3.0, 2.0 * h / 3.0, h].iter().all(|&s| {
