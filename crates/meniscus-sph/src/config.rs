@@ -417,7 +417,7 @@ impl WorldConfig {
             return Err(invalid(
                 &format!("solids[{i}].dynamic"),
                 "a dynamic (two-way coupled) solid",
-                "a static or kinematic solid: solver.method = \"muller2003\" has no rigid-body coupling; use \"dfsph\"",
+                "a static or kinematic solid: solver.method = \"muller2003\" has no rigid-body coupling; use \"dfsph\" or \"flip\"",
             ));
         }
         self.validate_boundary_model()?;

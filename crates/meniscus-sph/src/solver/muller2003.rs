@@ -11,7 +11,7 @@
 //! of Akinci et al. 2012 (their setting is weakly compressible SPH too), see [`solids`]: they add ψᵦ Wᵢᵦ to the
 //! density (Akinci eq. 6), push with −ψᵦ (pᵢ/ρᵢ²) ∇W_spiky (Akinci eq. 10) and rub with the solid's velocity
 //! (eq. 14 against a neighbour moving with the solid); a penalty contact like the container's walls, against the
-//! nearest boundary particle, holds the fluid where a solid meets a container wall. Dynamic (two-way coupled) bodies are DFSPH-only.
+//! nearest boundary particle, holds the fluid where a solid meets a container wall. Dynamic (two-way coupled) bodies are DFSPH's and the grid solver's.
 
 pub mod solids;
 
