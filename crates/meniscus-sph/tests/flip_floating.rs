@@ -5,7 +5,9 @@
 mod common;
 
 use meniscus_sph::boundary::SolidPose;
-use meniscus_sph::{Aabb, FlipParams, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3, World};
+use meniscus_sph::{
+    Aabb, FlipParams, FlipTransfer, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3, World,
+};
 
 fn b(min: [Real; 3], max: [Real; 3]) -> Aabb {
     Aabb::new(Vec3::from(min), Vec3::from(max))
@@ -164,12 +166,20 @@ fn floating_box_at_rest_stays_at_rest() {
     assert!(deepest < 0.1 * dx, "a marker {deepest} m inside the box");
 }
 
-/// A box dropping into a small pool: 25 steps give the same bits on 1 and 3 threads, and a world restored from the
-/// state after 15 of them continues bit for bit (the bodies are in the grid solver's checkpoint state).
+/// A box dropping into a small pool, with FLIP and with APIC: 25 steps give the same bits on 1 and 3 threads, and
+/// a world restored from the state after 15 of them continues bit for bit (the bodies are in the grid solver's
+/// checkpoint state).
 #[test]
 fn coupled_runs_are_bit_identical_across_threads_and_restores() {
+    for transfer in [FlipTransfer::Flip, FlipTransfer::Apic] {
+        bit_identical(transfer);
+    }
+}
+
+fn bit_identical(transfer: FlipTransfer) {
     let config = || {
         let mut config = pool([0.3, 0.3, 0.2], 0.12);
+        config.solver = SolverConfig::Flip(FlipParams { transfer, ..FlipParams::default() });
         config.solids.push(body(Vec3::new(0.15, 0.17, 0.1), Vec3::new(0.05, 0.03, 0.04), 600.0));
         config
     };
@@ -197,11 +207,15 @@ fn coupled_runs_are_bit_identical_across_threads_and_restores() {
         })
     };
     let (one, state) = run(1);
-    assert!(one == run(3).0, "3 threads differ from 1");
+    assert!(one == run(3).0, "{transfer:?}: 3 threads differ from 1");
     let mut restored = World::new(config()).unwrap();
     restored.restore_state(state).unwrap();
     for _ in 0..10 {
         restored.step().unwrap();
     }
-    assert!(bits(&restored) == one, "the restored run differs");
+    assert!(bits(&restored) == one, "{transfer:?}: the restored run differs");
+    // In the water by now (it fell 2 cm), and not thrown about.
+    let b = restored.solid_poses()[0];
+    println!("{transfer:?}: after 25 steps the box is at {} m, {} m/s", b.position, b.linear_velocity);
+    assert!(b.position.y < 0.15 && b.linear_velocity.length() < 0.5, "{transfer:?}: {b:?}");
 }
