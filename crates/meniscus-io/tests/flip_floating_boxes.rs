@@ -1,6 +1,6 @@
 //! The built-in `floating_boxes` with `solver.method = "flip"` for its full 4 s: each light box's draft (mean over
-//! the last second) against Archimedes (density ratio × height) below the water's level beside the boxes, and the
-//! dense box on the floor. A measurement for docs/validation.md, not run in CI (about a minute on two cores):
+//! the last second) against Archimedes (density ratio × height) below the water's level, from the markers' own
+//! volume (and, for comparison, from the top markers beside the boxes), and the dense box on the floor. A measurement for docs/validation.md, not run in CI (about a minute on two cores):
 //! `cargo test --release -p meniscus-io --test flip_floating_boxes -- --ignored --nocapture`.
 
 use meniscus_io::scene::with_solver_method;
@@ -26,25 +26,30 @@ fn floating_boxes_drafts_with_flip() {
     let mut world = World::new(scene.world.clone()).unwrap();
     let dx = world.config().support_radius();
     let start = Instant::now();
-    let mut sums = vec![0.0f64; boxes.len()];
-    let (mut samples, mut level_sum) = (0u32, 0.0f64);
+    let mut sums = vec![[0.0f64; 2]; boxes.len()];
+    let (mut samples, mut level_sum, mut top_sum) = (0u32, 0.0f64, 0.0f64);
+    let c = &scene.world.container;
+    let area = (c.max.x - c.min.x) * (c.max.z - c.min.z);
     while world.time() < 4.0 {
         world.step().unwrap();
         if world.time() > 3.0 {
             let poses = world.solid_poses();
-            let level =
-                level_beside(&world, &poses.iter().zip(&boxes).map(|(p, b)| (p.position, b.1)).collect::<Vec<_>>());
+            let placed: Vec<(Vec3, Vec3)> = poses.iter().zip(&boxes).map(|(p, b)| (p.position, b.1)).collect();
+            let level = level_by_volume(&world, area, &placed);
+            let top = level_beside(&world, &placed);
             for (k, (p, b)) in poses.iter().zip(&boxes).enumerate() {
-                sums[k] += (level - (p.position.y - b.1.y)) as f64;
+                sums[k][0] += (level - (p.position.y - b.1.y)) as f64;
+                sums[k][1] += (top - (p.position.y - b.1.y)) as f64;
             }
             level_sum += level as f64;
+            top_sum += top as f64;
             samples += 1;
         }
     }
-    let level = level_sum / samples as f64;
+    let (level, top) = (level_sum / samples as f64, top_sum / samples as f64);
     println!(
-        "floating_boxes with flip: {} markers, {} steps to t = {:.2} s in {:.1} s; water level beside the boxes \
-         {level:.4} m (mean over the last second)",
+        "floating_boxes with flip: {} markers, {} steps to t = {:.2} s in {:.1} s; water level from the markers' \
+         volume {level:.4} m, from the top markers beside the boxes {top:.4} m (means over the last second)",
         world.particle_count(),
         world.steps(),
         world.time(),
@@ -52,16 +57,17 @@ fn floating_boxes_drafts_with_flip() {
     );
     let poses = world.solid_poses();
     for (k, (density, half)) in boxes.iter().enumerate() {
-        let draft = sums[k] / samples as f64;
+        let (draft, by_top) = (sums[k][0] / samples as f64, sums[k][1] / samples as f64);
         let archimedes = (density / 1000.0 * 2.0 * half.y) as f64;
         let p = &poses[k];
         let tilt = (p.orientation * Vec3::Y).angle_between(Vec3::Y);
         if *density < 1000.0 {
             println!(
-                "  {density} kg/m³: draft {draft:.4} m against Archimedes {archimedes:.4} m ({:+.1} %, {:+.2} cells), \
-                 tilt {tilt:.3} rad at the end",
+                "  {density} kg/m³: draft {draft:.4} m against Archimedes {archimedes:.4} m ({:+.1} %, {:+.2} cells; \
+                 below the top markers {by_top:.4} m, {:+.1} %), tilt {tilt:.3} rad at the end",
                 100.0 * (draft / archimedes - 1.0),
-                (draft - archimedes) / dx as f64
+                (draft - archimedes) / dx as f64,
+                100.0 * (by_top / archimedes - 1.0)
             );
         } else {
             println!(
@@ -71,6 +77,20 @@ fn floating_boxes_drafts_with_flip() {
             );
         }
     }
+}
+
+/// The water level (m) the markers' own volume N s³ gives with upright boxes in it (`boxes`: centre, half extents)
+/// over a floor of `area` (m²): A L = N s³ + Σ footprint · clamp(L − bottom, 0, height), by fixed-point iteration.
+fn level_by_volume(world: &World, area: Real, boxes: &[(Vec3, Vec3)]) -> Real {
+    let s = 2.0 * world.particle_radius();
+    let water = world.particle_count() as Real * s * s * s;
+    let mut level = water / area;
+    for _ in 0..50 {
+        let submerged: Real =
+            boxes.iter().map(|(c, h)| 4.0 * h.x * h.z * (level - (c.y - h.y)).clamp(0.0, 2.0 * h.y)).sum();
+        level = (water + submerged) / area;
+    }
+    level
 }
 
 /// Mean water level (m): the top marker of every (x, z) column one cell wide plus the markers' radius, over the

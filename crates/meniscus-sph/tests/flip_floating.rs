@@ -52,6 +52,26 @@ fn level_outside(world: &World, boxes: &[(Vec3, Vec3)]) -> Real {
     tops.values().map(|t| t + world.particle_radius()).sum::<Real>() / tops.len() as Real
 }
 
+/// The markers' own volume N s³ (m³, s their spacing).
+fn marker_volume(world: &World) -> Real {
+    let s = 2.0 * world.particle_radius();
+    world.particle_count() as Real * s * s * s
+}
+
+/// The water level (m) that a volume `water` (m³) gives with upright boxes in it (`boxes`: centre, half extents)
+/// over a pool of floor area `area` (m²): the level L with A L = water + Σ footprint · clamp(L − bottom, 0,
+/// height), by fixed-point iteration. With the markers' own volume it is not biased by their jitter as the top
+/// markers are (the highest of a column's jittered markers lies above the mean surface).
+fn level_by_volume(water: Real, area: Real, boxes: &[(Vec3, Vec3)]) -> Real {
+    let mut level = water / area;
+    for _ in 0..50 {
+        let submerged: Real =
+            boxes.iter().map(|(c, h)| 4.0 * h.x * h.z * (level - (c.y - h.y)).clamp(0.0, 2.0 * h.y)).sum();
+        level = (water + submerged) / area;
+    }
+    level
+}
+
 /// How deep (m) the deepest marker lies inside the box of half extents `half` (m) placed at `pose` (its initial
 /// centre `c0`); negative when none is inside.
 fn deepest_marker(world: &World, pose: &SolidPose, c0: Vec3, half: Vec3) -> Real {
@@ -71,7 +91,7 @@ fn tilt(pose: &SolidPose) -> Real {
 
 /// A box of 300 kg/m³ (the lightest of `floating_boxes`, where a weak coupling is least stable) and one of
 /// 2000 kg/m³ are released with their bottoms 5 mm above still water 0.2 m deep; over the third second the light
-/// one's mean draft below the water level beside it must be its Archimedes draft 0.3 × 8 cm within a quarter cell
+/// one's mean draft below the water level (from the markers' volume) must be its Archimedes draft 0.3 × 8 cm within a quarter cell
 /// (5 mm: a box held a cell high or low, or sinking, fails), and the heavy one must lie on the floor.
 #[test]
 fn light_box_floats_at_its_draft_and_a_heavy_one_sinks() {
@@ -94,26 +114,37 @@ fn light_box_floats_at_its_draft_and_a_heavy_one_sinks() {
             tilted[k] = tilted[k].max(tilt(p));
         }
         if world.time() > 2.0 {
-            let level = level_outside(&world, &[(poses[0].position, half), (poses[1].position, half)]);
-            drafts.push((level, level - (poses[0].position.y - half.y)));
+            let boxes = [(poses[0].position, half), (poses[1].position, half)];
+            let area = size[0] * size[2];
+            let level = level_by_volume(marker_volume(&world), area, &boxes);
+            let grid = level_by_volume(world.grid_report().unwrap().liquid_volume, area, &boxes);
+            let top = level_outside(&world, &boxes);
+            let bottom = poses[0].position.y - half.y;
+            drafts.push((level, level - bottom, top - bottom, grid - bottom));
         }
     }
     let n = drafts.len() as Real;
     let level = drafts.iter().map(|d| d.0).sum::<Real>() / n;
     let draft = drafts.iter().map(|d| d.1).sum::<Real>() / n;
+    let by_top = drafts.iter().map(|d| d.2).sum::<Real>() / n;
+    let by_grid = drafts.iter().map(|d| d.3).sum::<Real>() / n;
     let (lo, hi) = drafts.iter().fold((Real::MAX, Real::MIN), |(l, h), d| (l.min(d.1), h.max(d.1)));
     let archimedes = 0.3 * 2.0 * half.y;
     let heavy = world.solid_poses()[1];
     let bottom = heavy.position.y - half.y;
     println!(
         "{} steps in {:.1} s; 300 kg/m³: draft {draft:.4} m (from {lo:.4} to {hi:.4} over the third second) against \
-         Archimedes {archimedes:.4} m ({:+.1} %, {:+.2} cells) below the level {level:.4} m; 2000 kg/m³: bottom \
+         Archimedes {archimedes:.4} m ({:+.1} %, {:+.2} cells) below the markers' volume level {level:.4} m \
+         (below the top markers {by_top:.4} m, {:+.1} %; below the grid's liquid volume's level {by_grid:.4} m, \
+         {:+.1} %); 2000 kg/m³: bottom \
          {bottom:+.4} m, speed {:.2e} m/s, tilt {:.3} rad at the end; largest tilts {tilted:.3?} rad; deepest marker inside the boxes {:.3} and \
          {:.3} cells",
         world.steps(),
         clock.elapsed().as_secs_f64(),
         100.0 * (draft / archimedes - 1.0),
         (draft - archimedes) / dx,
+        100.0 * (by_top / archimedes - 1.0),
+        100.0 * (by_grid / archimedes - 1.0),
         heavy.linear_velocity.length(),
         tilt(&heavy),
         deepest[0] / dx,
@@ -132,11 +163,13 @@ fn light_box_floats_at_its_draft_and_a_heavy_one_sinks() {
 /// the discrete equilibrium lies up to half a cell away, docs/validation.md) stays there for 2 s.
 #[test]
 fn floating_box_at_rest_stays_at_rest() {
-    let (size, depth) = ([0.32, 0.3, 0.32], 0.16);
+    let (w, depth) = (0.32, 0.16);
+    let size = [w, 0.3, w];
     let half = Vec3::new(0.06, 0.04, 0.06);
-    let c0 = Vec3::new(0.16, depth - 0.5 * 2.0 * half.y + half.y, 0.16);
+    let rho = 500.0;
+    let c0 = Vec3::new(0.5 * w, depth - rho / 1000.0 * 2.0 * half.y + half.y, 0.5 * w);
     let mut config = pool(size, depth);
-    config.solids.push(body(c0, half, 500.0));
+    config.solids.push(body(c0, half, rho));
     let mut world = World::new(config).unwrap();
     let dx = world.config().support_radius();
     let clock = std::time::Instant::now();
