@@ -186,6 +186,7 @@ impl Flip {
         let (grid, solids) = (&self.grid, &self.solids);
         let rhs = b.poisson.assemble(grid, &b.fraction, solids, Some(&b.velocity));
         if self.coupled {
+            // Bodies inside the solve (Batty et al. 2007), not staggered: stable at any density ratio (added mass).
             b.poisson.bodies = bodies::body_rows(grid, solids, &b.poisson.cells, &self.moving, rest_density);
         }
         let tolerance = (self.params.pressure_tolerance * grid.dx / dt) as f64;
