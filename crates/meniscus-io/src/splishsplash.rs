@@ -136,7 +136,7 @@ fn build_scene(root: &Value, r: &mut Reader, name: &str, path: Option<PathBuf>) 
     let mut flow = emitters::flow(root, r, radius, &imported)?;
     let open = match container {
         None if !solids.iter().any(|s| s.inside) => {
-            let faces: Vec<Vec3> = flow.emitters.iter().map(|e| e.position).collect();
+            let faces: Vec<Vec3> = flow.emitters.iter().flat_map(|e| e.face_points(radius)).collect();
             open_domain::open_domain(&solids, &imported, &faces, radius)
         }
         _ => None,

@@ -20,7 +20,7 @@ pub(super) struct OpenDomain {
     pub(super) container: Aabb,
 }
 
-/// The open domain around `solids`, the `fluid` and the `emitters`' positions (m) for particles of radius `r`
+/// The open domain around `solids`, the `fluid` and the emitters' face lattice points (m) for particles of radius `r`
 /// (m); `None` when there is nothing to bound.
 pub(super) fn open_domain(solids: &[Solid], fluid: &ImportedFluid, emitters: &[Vec3], r: Real) -> Option<OpenDomain> {
     let mut points: Vec<Vec3> = solids.iter().flat_map(|s| s.world_mesh(r).vertices).collect();

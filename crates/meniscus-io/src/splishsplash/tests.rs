@@ -155,6 +155,11 @@ fn splishsplash_example_scenes_import_when_available() {
     assert_eq!((cube.world.gravity, cube.world.fluid.surface_tension), (Vec3::ZERO, 0.1 / (4.0 * 0.02 * 0.02)));
     let SolverConfig::Dfsph(p) = cube.world.solver else { panic!("{:?}", cube.world.solver) };
     assert_eq!((p.max_density_error, p.max_iterations), (0.0001, 100));
+    // Jeske et al. 2023's scenes are emitted: the open domain holds the emitters' whole faces.
+    for name in ["FluidChain", "WaterBell", "CoveredSphere"] {
+        let scene = crate::load_scene_file(&dir.join(format!("SurfaceTension_{name}_JWL+23.json"))).unwrap();
+        meniscus_sph::World::new(scene.world).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
     for name in ["Akinci2012", "Bender2019", "Koschier2017", "NoginaSellan2026"] {
         let grid = crate::load_scene_file(&dir.join(format!("GridModel_{name}.json"))).unwrap();
         assert_eq!(grid.world.fluid_particles.len(), 400, "GridModel_{name}");
