@@ -577,12 +577,18 @@ impl WorldConfig {
     }
 
     /// The speed above which a run is aborted as unstable (m/s). Without `time_step.abort_speed`, twenty
-    /// times the fastest plausible speed, that of a fall over the container height plus the fastest emitter's.
+    /// times the fastest plausible speed: that of a fall over the container height, plus the fastest emitter's,
+    /// plus with surface tension σ the capillary wave speed at the particle scale, √(2πσ / (ρ₀ λ)) for the
+    /// wavelength λ = 2r (a zero-gravity drop moves by surface tension alone).
     pub fn abort_speed(&self) -> Real {
         self.time_step.abort_speed.unwrap_or_else(|| {
             let height = self.container.size().max_element();
             let emitted = self.emitters.iter().map(|e| e.speed).fold(0.0, Real::max);
-            20.0 * ((2.0 * self.gravity.length() * height).sqrt() + emitted) + 1.0
+            let wavelength = 2.0 * self.particle_radius;
+            let capillary = (2.0 * std::f32::consts::PI * self.fluid.surface_tension
+                / (self.fluid.rest_density * wavelength))
+                .sqrt();
+            20.0 * ((2.0 * self.gravity.length() * height).sqrt() + emitted + capillary) + 1.0
         })
     }
 }

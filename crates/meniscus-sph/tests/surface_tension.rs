@@ -232,6 +232,29 @@ fn an_elongated_box_in_zero_gravity_becomes_round() {
     assert!(end.ratio <= 1.10, "principal radii max/min {:.3} > 1.10 after 1 s", end.ratio);
 }
 
+/// SPlisHSPlasH's zero-gravity cube (`SurfaceTension_NoGravCube_ZR2020.json`, imported as σ = 62.5 N/m at
+/// r = 2 cm) at a tenth of its particles: the corners snap in at about 1 m/s within 13 steps, which the default
+/// abort speed (twenty times a fall over the container height: 1 m/s without gravity) took for an instability
+/// until it counted the capillary speed. The run must go on and the cube must round.
+#[test]
+fn a_strongly_cohesive_cube_in_zero_gravity_is_not_taken_for_an_instability() {
+    let radius = 0.02;
+    let container = Aabb::new(Vec3::splat(-0.6), Vec3::splat(0.6));
+    let block = Aabb::new(Vec3::splat(-0.2), Vec3::splat(0.2));
+    let mut config = config(radius, container, block, Vec3::ZERO, fluid(62.5, 0.0));
+    config.fluid.viscosity = 0.01;
+    config.time_step.max_dt = 0.005;
+    let mut world = World::new(config).unwrap();
+    let before = shape(&world.particles().positions, radius);
+    while world.time() < 0.3 {
+        world.step().unwrap_or_else(|e| panic!("t = {} s: {e}", world.time()));
+    }
+    let after = shape(&world.particles().positions, radius);
+    print_shape("t = 0 (cube, sigma = 62.5)", &before);
+    print_shape("t = 0.3 s", &after);
+    assert!(after.spread < before.spread, "the corners did not pull in: {:.3} → {:.3}", before.spread, after.spread);
+}
+
 /// Footprint radius (m), height (m) and spherical-cap contact angle (degrees) of a drop on the floor `y = 0`:
 /// the footprint from the particles within one spacing of the lowest, a = sqrt(2 ⟨r²⟩) (exact for a disc), the
 /// height to the top particle plus its radius, θ = 2 atan(H/a).
