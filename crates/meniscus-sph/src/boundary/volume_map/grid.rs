@@ -122,14 +122,21 @@ impl SparseGrid {
     /// Trilinear interpolation of φ at `p` (m).
     #[inline]
     pub(crate) fn phi_linear(&self, p: Vec3) -> Real {
+        let (b, t) = self.cell_of(p);
+        trilinear(self.corners(b), t)
+    }
+
+    /// The node `b` at the lower corner of the cell holding `p` (m) and `p`'s parameters in it, `t ∈ [0, 1)³`.
+    #[inline]
+    fn cell_of(&self, p: Vec3) -> ([isize; 3], Vec3) {
         let u = (p - self.origin) * self.inv_spacing;
-        let base = u.floor();
-        let t = u - base;
-        let b = base.as_ivec3().to_array().map(|c| c as isize);
-        let corners = self.corners(b);
-        let lerp = |a: Real, b: Real, t: Real| a + (b - a) * t;
-        let x = [0, 1, 2, 3].map(|k| lerp(corners[2 * k], corners[2 * k + 1], t.x));
-        lerp(lerp(x[0], x[1], t.y), lerp(x[2], x[3], t.y), t.z)
+        // floor by truncation (exact for |u| < 2²³, as every node index is), without the libm call.
+        let floor = |v: Real| {
+            let f = v as i32 as Real;
+            if f > v { f - 1.0 } else { f }
+        };
+        let base = Vec3::new(floor(u.x), floor(u.y), floor(u.z));
+        ([base.x as isize, base.y as isize, base.z as isize], u - base)
     }
 
     /// φ at the eight nodes `b + (0|1, 0|1, 0|1)`, x fastest; one table lookup when they share a block.
@@ -208,27 +215,24 @@ impl LinearPhi for DenseWindow<'_> {
 
     #[inline]
     fn phi_linear(&self, p: Vec3) -> Real {
-        let g = self.grid;
-        let u = (p - g.origin) * g.inv_spacing;
-        // floor by truncation (exact for |u| < 2²³, as every node index is), without the libm call.
-        let floor = |v: Real| {
-            let f = v as i32 as Real;
-            if f > v { f - 1.0 } else { f }
-        };
-        let base = Vec3::new(floor(u.x), floor(u.y), floor(u.z));
-        let t = u - base;
-        let d = [base.x as isize - self.lo[0], base.y as isize - self.lo[1], base.z as isize - self.lo[2]];
-        let outside = |a: usize| d[a] < 0 || d[a] + 1 >= self.dims[a] as isize;
-        if outside(0) || outside(1) || outside(2) {
-            return g.phi_linear(p);
+        let (b, t) = self.grid.cell_of(p);
+        let d = [0, 1, 2].map(|a| b[a] - self.lo[a]);
+        if (0..3).any(|a| d[a] < 0 || d[a] + 1 >= self.dims[a] as isize) {
+            return self.grid.phi_linear(p);
         }
         let (nx, nxy) = (self.dims[0], self.dims[0] * self.dims[1]);
         let c = &self.phi[d[2] as usize * nxy + d[1] as usize * nx + d[0] as usize..];
-        let lerp = |a: Real, b: Real, t: Real| a + (b - a) * t;
-        let (x0, x1) = (lerp(c[0], c[1], t.x), lerp(c[nx], c[nx + 1], t.x));
-        let (x2, x3) = (lerp(c[nxy], c[nxy + 1], t.x), lerp(c[nxy + nx], c[nxy + nx + 1], t.x));
-        lerp(lerp(x0, x1, t.y), lerp(x2, x3, t.y), t.z)
+        trilinear([c[0], c[1], c[nx], c[nx + 1], c[nxy], c[nxy + 1], c[nxy + nx], c[nxy + nx + 1]], t)
     }
+}
+
+/// Trilinear blend of the eight corner values `c` (x fastest) at parameters `t`: x first, then y, then z.
+#[inline]
+fn trilinear(c: [Real; 8], t: Vec3) -> Real {
+    let lerp = |a: Real, b: Real, t: Real| a + (b - a) * t;
+    let (x0, x1) = (lerp(c[0], c[1], t.x), lerp(c[2], c[3], t.x));
+    let (x2, x3) = (lerp(c[4], c[5], t.x), lerp(c[6], c[7], t.x));
+    lerp(lerp(x0, x1, t.y), lerp(x2, x3, t.y), t.z)
 }
 
 /// Catmull-Rom weights of the four nodes around parameter `t ∈ [0, 1)` and their derivatives in `t`: the
