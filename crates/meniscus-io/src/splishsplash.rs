@@ -288,13 +288,7 @@ fn material(root: &Map<String, Value>, radius: Real, r: &mut Reader) -> Result<M
     r.get(m, path, "id");
     let rest_density = r.number(m, path, "density0")?.unwrap_or(d.rest_density);
     let method = r.number(m, path, "viscosityMethod")?.unwrap_or(1.0) as i64;
-    // SPlisHSPlasH ≥ 2.10 nests the coefficient in a block named after the method ("Standard viscosity");
-    // older scenes have it in the material itself.
-    let nested = m.iter().find(|(_, v)| v.get("viscosity").is_some()).map(|(k, _)| k.clone());
-    let (block, block_path) = match &nested {
-        Some(block) => (object(&m[block.as_str()], &join(path, block))?, join(path, block)),
-        None => (m, path.to_string()),
-    };
+    let (block, block_path) = method_block(m, path, "viscosity")?;
     let coefficient = r.number(block, &block_path, "viscosity")?;
     let solver = match (method, coefficient) {
         (3..=7, Some(_)) => {
@@ -329,16 +323,26 @@ fn material(root: &Map<String, Value>, radius: Real, r: &mut Reader) -> Result<M
     Ok((FluidProperties { rest_density, viscosity, surface_tension, ..Default::default() }, solver, boundary))
 }
 
+/// The block of material `m` (at `path`) that holds `key`: SPlisHSPlasH ≥ 2.10 nests a method's coefficients in a
+/// block named after the method ("Standard viscosity", "Zorilla, Ritter, et al. 2020"), older scenes keep them in
+/// the material itself. Returns the block and its key path.
+fn method_block<'m>(
+    m: &'m Map<String, Value>,
+    path: &str,
+    key: &str,
+) -> Result<(&'m Map<String, Value>, String), Keyed> {
+    match m.iter().find(|(_, v)| v.get(key).is_some()) {
+        Some((name, value)) => Ok((object(value, &join(path, name))?, join(path, name))),
+        None => Ok((m, path.to_string())),
+    }
+}
+
 /// σ (N/m) of the material's surface tension. Zorilla, Ritter et al. 2020 (`surfaceTensionMethod` 5) push each
 /// surface particle by k κ n (N), so k is σ times the surface a particle stands for, (2r)² on the lattice:
 /// σ = k / (2r)². The other methods' coefficients have no such counterpart and are dropped with a warning.
 fn surface_tension(m: &Map<String, Value>, path: &str, radius: Real, r: &mut Reader) -> Result<Real, Keyed> {
     let method = r.number(m, path, "surfaceTensionMethod")?.unwrap_or(0.0) as i64;
-    let nested = m.iter().find(|(_, v)| v.get("surfaceTension").is_some()).map(|(k, _)| k.clone());
-    let (block, block_path) = match &nested {
-        Some(block) => (object(&m[block.as_str()], &join(path, block))?, join(path, block)),
-        None => (m, path.to_string()),
-    };
+    let (block, block_path) = method_block(m, path, "surfaceTension")?;
     let Some(k) = r.number(block, &block_path, "surfaceTension")?.filter(|k| *k > 0.0 && method != 0) else {
         return Ok(0.0);
     };
