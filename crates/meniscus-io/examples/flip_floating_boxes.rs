@@ -1,16 +1,15 @@
 //! The built-in `floating_boxes` with `solver.method = "flip"` for its full 4 s: each light box's draft (mean over
 //! the last second) against Archimedes (density ratio × height) below the water's level, from the markers' own
-//! volume (and, for comparison, from the top markers beside the boxes), and the dense box on the floor. A measurement for docs/validation.md, not run in CI (about a minute on two cores):
-//! `cargo test --release -p meniscus-io --test flip_floating_boxes -- --ignored --nocapture`.
+//! volume (and, for comparison, from the top markers beside the boxes), and the dense box on the floor. A
+//! measurement for docs/validation.md (about a minute on two cores; the asserted cases are `meniscus-sph`'s
+//! `tests/flip_floating.rs`): `cargo run --release -p meniscus-io --example flip_floating_boxes`.
 
 use meniscus_io::scene::with_solver_method;
 use meniscus_io::{BUILTIN_SCENES, parse_scene};
 use meniscus_sph::{Real, SolidMotion, SolidShape, Vec3, World};
 use std::time::Instant;
 
-#[test]
-#[ignore = "a measurement (about a minute); see the module docs"]
-fn floating_boxes_drafts_with_flip() {
+fn main() {
     let builtin = BUILTIN_SCENES.iter().find(|s| s.name == "floating_boxes").unwrap();
     let text = with_solver_method(builtin.toml, "flip").unwrap();
     let scene = parse_scene(&text, "builtin:floating_boxes", "floating_boxes", None).unwrap();
