@@ -15,7 +15,8 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"MNSCVMAP";
-const VERSION: u32 = 1;
+/// 2: the maps' friction field with the no-slip cap β_max = 2 (1 had Morris's 1.5).
+const VERSION: u32 = 2;
 
 /// What [`load_or_build`] did.
 #[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]

@@ -228,8 +228,7 @@ fn check(errors: [f64; 5], bounds: [f64; 5]) {
 
 #[test]
 fn poiseuille_dfsph() {
-    // Steady: measured 2.41 % against the 2 % target: the first layer still slips (24 % above u(y) there).
-    check(run(Flow::Poiseuille, Method::Dfsph), [0.05, 0.05, 0.05, 0.05, 0.025]);
+    check(run(Flow::Poiseuille, Method::Dfsph), TARGET);
 }
 
 #[test]
@@ -239,13 +238,12 @@ fn couette_dfsph() {
 
 #[test]
 fn poiseuille_muller2003() {
-    // Measured 5.56 % at 0.225 s and 7.31 % steady: the first layer slips (40 % above u(y) there) and the
+    // Measured 2.80 % steady against the 2 % target: the first layer slips (6 % above u(y) there) and the
     // viscosity kernel's Laplacian gives 0.98 ν on the lattice.
-    check(run(Flow::Poiseuille, Method::Muller2003), [0.05, 0.05, 0.05, 0.06, 0.075]);
+    check(run(Flow::Poiseuille, Method::Muller2003), [0.05, 0.05, 0.05, 0.05, 0.03]);
 }
 
 #[test]
 fn couette_muller2003() {
-    // Measured 5.34 % at 0.0225 s, when the flow is still within three layers of the moving wall.
-    check(run(Flow::Couette, Method::Muller2003), [0.055, 0.05, 0.05, 0.05, 0.02]);
+    check(run(Flow::Couette, Method::Muller2003), TARGET);
 }

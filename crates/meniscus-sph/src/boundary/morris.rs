@@ -2,8 +2,11 @@
 //! Using SPH", J. Comput. Phys. 136, Sec. 3.3): a boundary particle B paired with fluid particle A takes the
 //! velocity that continues A's velocity linearly through zero (relative to the wall) at the wall surface,
 //! v_B = v_wall − (d_B/d_A)(v_A − v_wall), d_A and d_B the distances of A and B from the surface. The friction
-//! then sees v_A − v_B = β (v_A − v_wall) with β = min(β_max, 1 + d_B/d_A), β_max = 1.5 (Morris's cap for
-//! particles close to the wall). With v_B = v_wall instead (β = 1) no-slip holds at the boundary particles,
+//! then sees v_A − v_B = β (v_A − v_wall) with β = min(β_max, 1 + d_B/d_A). Morris caps β for particles close
+//! to the wall; their β_max = 1.5 acts on the resting lattice itself (the first fluid layer and the first boundary
+//! layer both lie r from the surface: β = 2), so the nearest pair got half the extrapolated velocity and the
+//! fluid slipped. β_max = 2 leaves that pair exact and caps only closer approaches and deeper layers.
+//! With v_B = v_wall instead (β = 1) no-slip holds at the boundary particles,
 //! which lie below the surface (first layer at depth r): the wall acts as if moved by about that depth into the
 //! solid, and the fluid slips along the surface.
 //!
@@ -14,8 +17,9 @@
 use crate::{Real, Vec3};
 use glam::Vec4;
 
-/// Morris et al. 1997's cap on β (dimensionless).
-pub(crate) const BETA_MAX: Real = 1.5;
+/// The cap on β (dimensionless): 1 + d_B/d_A for a fluid and a boundary particle at equal distance from the
+/// surface, the lattice's first layers (Morris et al. 1997 use 1.5).
+pub(crate) const BETA_MAX: Real = 2.0;
 
 /// β = min(β_max, 1 + d_B/d_A) for fluid particle A at `xa` and boundary particle B at `xb` with frame `frame`
 /// (outward normal, depth d_B in m): d_A = n·(x_A − x_B) − d_B is A's distance from B's surface plane; β_max where
