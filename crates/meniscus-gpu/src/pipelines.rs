@@ -117,7 +117,11 @@ impl Pipelines {
         let dfsph = Module::new(
             device,
             "dfsph",
-            &with_common(include_str!("shaders/dfsph.wgsl")),
+            &with_common(&format!(
+                "const NO_SLIP_BETA_MAX: f32 = {:?};\n{}",
+                meniscus_sph::backend::NO_SLIP_BETA_MAX,
+                include_str!("shaders/dfsph.wgsl")
+            )),
             &dfsph_entries,
             &[
                 "finish",

@@ -55,6 +55,7 @@ pub mod maps {
 /// [`Solver`]: backend::Solver
 pub mod backend {
     pub use crate::boundary::BoundaryParticles;
+    pub use crate::boundary::morris::BETA_MAX as NO_SLIP_BETA_MAX;
     pub use crate::boundary::sampling::SamplingParams;
     pub use crate::boundary::wall_tables::{FRICTION_EPS, WallRegion};
     pub use crate::neighbors::{UniformGrid, brute_force_neighbors};

@@ -315,7 +315,8 @@ fn velocity_density(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_
     velocity_pass(wg, t, true, true);
 }
 
-// Morris et al. 1997 no-slip factor β = min(1.5, 1 + d_B/d_A) (see `boundary/morris.rs`).
+// Morris et al. 1997 no-slip factor β = min(β_max, 1 + d_B/d_A) (see `boundary/morris.rs`); `NO_SLIP_BETA_MAX` is
+// prepended from the CPU code's constant (`pipelines.rs`).
 fn morris_beta(xa: vec3f, xb: vec3f, frame: vec4f) -> f32 {
     let n = frame.xyz;
     let db = frame.w;
@@ -323,8 +324,8 @@ fn morris_beta(xa: vec3f, xb: vec3f, frame: vec4f) -> f32 {
         return 1.0;
     }
     let da = dot(n, xa - xb) - db;
-    if da * 0.5 <= db {
-        return 1.5;
+    if da * (NO_SLIP_BETA_MAX - 1.0) <= db {
+        return NO_SLIP_BETA_MAX;
     }
     return 1.0 + db / da;
 }

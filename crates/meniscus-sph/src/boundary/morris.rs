@@ -19,7 +19,7 @@ use glam::Vec4;
 
 /// The cap on β (dimensionless): 1 + d_B/d_A for a fluid and a boundary particle at equal distance from the
 /// surface, the lattice's first layers (Morris et al. 1997 use 1.5).
-pub(crate) const BETA_MAX: Real = 2.0;
+pub const BETA_MAX: Real = 2.0;
 
 /// β = min(β_max, 1 + d_B/d_A) for fluid particle A at `xa` and boundary particle B at `xb` with frame `frame`
 /// (outward normal, depth d_B in m): d_A = n·(x_A − x_B) − d_B is A's distance from B's surface plane; β_max where
