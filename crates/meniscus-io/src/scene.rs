@@ -6,8 +6,8 @@ use crate::scene_error::{SceneError, at_key, from_toml_error};
 use meniscus_sph::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::DiffuseParams;
 use meniscus_sph::{
-    Aabb, BoundaryModel, ComputeDevice, ConfigError, DfsphParams, FlipParams, FlipTransfer, FluidProperties,
-    Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscositySolver, WorldConfig,
+    Aabb, BoundaryModel, ComputeDevice, ConfigError, DfsphParams, FlipParams, FlipPreconditioner, FlipTransfer,
+    FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscositySolver, WorldConfig,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -242,6 +242,15 @@ struct FlipSection {
     max_dt: Option<Real>,
     pressure_tolerance: Option<Real>,
     max_pressure_iterations: Option<u32>,
+    preconditioner: Option<Preconditioner>,
+}
+
+/// The grid solver's pressure preconditioner.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum Preconditioner {
+    Mic0,
+    Multigrid,
 }
 
 impl FlipSection {
@@ -255,6 +264,11 @@ impl FlipSection {
             max_dt: self.max_dt.unwrap_or(d.max_dt),
             pressure_tolerance: self.pressure_tolerance.unwrap_or(d.pressure_tolerance),
             max_pressure_iterations: self.max_pressure_iterations.unwrap_or(d.max_pressure_iterations),
+            preconditioner: match self.preconditioner {
+                None => d.preconditioner,
+                Some(Preconditioner::Mic0) => FlipPreconditioner::Mic0,
+                Some(Preconditioner::Multigrid) => FlipPreconditioner::Multigrid,
+            },
         }
     }
 }

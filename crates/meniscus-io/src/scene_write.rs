@@ -368,6 +368,11 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
             let _ = writeln!(t, "max_dt = {}", num(p.max_dt));
             let _ = writeln!(t, "pressure_tolerance = {}", num(p.pressure_tolerance));
             let _ = writeln!(t, "max_pressure_iterations = {}", p.max_pressure_iterations);
+            let preconditioner = match p.preconditioner {
+                meniscus_sph::FlipPreconditioner::Mic0 => "mic0",
+                meniscus_sph::FlipPreconditioner::Multigrid => "multigrid",
+            };
+            let _ = writeln!(t, "preconditioner = \"{preconditioner}\"");
         }
     }
 }

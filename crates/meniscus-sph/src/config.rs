@@ -281,6 +281,18 @@ pub struct FlipParams {
     pub pressure_tolerance: Real,
     /// Most conjugate-gradient iterations per step.
     pub max_pressure_iterations: u32,
+    /// The conjugate gradients' preconditioner.
+    pub preconditioner: FlipPreconditioner,
+}
+
+/// The preconditioner of the grid solver's pressure (and marker-density) solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FlipPreconditioner {
+    /// Modified incomplete Cholesky, MIC(0) (Bridson 2015, §5.4): sequential triangular solves.
+    #[default]
+    Mic0,
+    /// One multigrid V-cycle (2 × 2 × 2 aggregation, Galerkin coarse operators, damped Jacobi): parallel.
+    Multigrid,
 }
 
 impl Default for FlipParams {
@@ -293,6 +305,7 @@ impl Default for FlipParams {
             max_dt: 0.01,
             pressure_tolerance: 1.0e-5,
             max_pressure_iterations: 400,
+            preconditioner: FlipPreconditioner::Mic0,
         }
     }
 }

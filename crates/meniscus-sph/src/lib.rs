@@ -76,8 +76,8 @@ pub use boundary::primitives::{box_mesh, sphere_mesh};
 pub use boundary::{Solid, SolidMotion, SolidShape, Transform, TriangleMesh};
 pub use compression::{ClosedWindow, CompressionWatch, SimWarning};
 pub use config::{
-    BoundaryModel, ComputeDevice, DEFAULT_MAX_PARTICLES, DfsphParams, FlipParams, FlipTransfer, FluidProperties,
-    Muller2003Params, SolverConfig, TimeStepParams, ViscositySolver, VolumeMapParams, WorldConfig,
+    BoundaryModel, ComputeDevice, DEFAULT_MAX_PARTICLES, DfsphParams, FlipParams, FlipPreconditioner, FlipTransfer,
+    FluidProperties, Muller2003Params, SolverConfig, TimeStepParams, ViscositySolver, VolumeMapParams, WorldConfig,
 };
 pub use diffuse_ihmsen2012::{DiffuseKind, DiffuseParams, DiffuseParticles};
 pub use emitter::{Emitter, EmitterProgress, EmitterShape};

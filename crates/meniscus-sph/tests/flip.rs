@@ -3,7 +3,7 @@
 
 mod common;
 
-use meniscus_sph::{Aabb, FlipParams, FlipTransfer, Real, SolverConfig, Vec3, World, WorldConfig};
+use meniscus_sph::{Aabb, FlipParams, FlipPreconditioner, FlipTransfer, Real, SolverConfig, Vec3, World, WorldConfig};
 
 const DEPTH: Real = 0.2;
 
@@ -121,4 +121,43 @@ fn thin_plate_holds_the_water_back() {
     assert_eq!(world.particle_count(), markers);
     assert_eq!(worst, 0, "markers in or past the plate (farthest at x = {beyond} m)");
     assert!(drift.abs() < 0.01, "volume drift {drift}");
+}
+
+/// The multigrid preconditioner (issue 18) against MIC(0) on a small dam break: both solves stop at the same
+/// residual, so the markers agree to a small fraction of a cell after 15 steps; multigrid gives the same bits on 1
+/// and 3 threads; and the singular full tank (no air) converges with it too.
+#[test]
+fn multigrid_preconditioned_solves_match_mic0_and_do_not_depend_on_the_thread_count() {
+    let container = Aabb::new(Vec3::ZERO, Vec3::new(0.2, 0.2, 0.05));
+    let with = |preconditioner: FlipPreconditioner, full: bool| {
+        let mut config = tank(FlipTransfer::Flip, 0.005);
+        config.container = container;
+        config.fluid_blocks = vec![if full { container } else { Aabb::new(Vec3::ZERO, Vec3::new(0.1, 0.15, 0.05)) }];
+        config.solver = SolverConfig::Flip(FlipParams { preconditioner, ..FlipParams::default() });
+        config
+    };
+    let run = |config: WorldConfig, threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut world = World::new(config).unwrap();
+            let mut iterations = 0;
+            for _ in 0..15 {
+                world.step().unwrap();
+                iterations += world.grid_report().unwrap().iterations;
+            }
+            (world.particles().positions.clone(), world.particles().velocities.clone(), iterations)
+        })
+    };
+    let (mic, _, mic_iterations) = run(with(FlipPreconditioner::Mic0, false), 2);
+    let (mg, mg_v, mg_iterations) = run(with(FlipPreconditioner::Multigrid, false), 1);
+    let (mg3, mg3_v, _) = run(with(FlipPreconditioner::Multigrid, false), 3);
+    assert!(mg == mg3 && mg_v == mg3_v, "multigrid: 3 threads differ from 1");
+    let apart = mic.iter().zip(&mg).map(|(a, b)| (*a - *b).length()).fold(0.0, Real::max);
+    println!(
+        "15 steps: CG iterations MIC(0) {mic_iterations}, multigrid {mg_iterations}; markers at most {apart:.2e} m apart"
+    );
+    assert!(apart < 1.0e-4, "MIC(0) and multigrid runs {apart} m apart (cells 1 cm)");
+    let (_, v, _) = run(with(FlipPreconditioner::Multigrid, true), 2);
+    let vmax = v.iter().map(|v| v.length()).fold(0.0, Real::max);
+    assert!(vmax < 1.0e-4, "a full tank moves at {vmax} m/s with multigrid");
 }

@@ -361,3 +361,18 @@ fn an_open_scene_gets_a_wall_less_container_around_its_domain() {
     let closed = OPEN.replace("[domain]\nmin = [-0.3, -0.2, -0.3]\nmax = [0.3, 0.4, 0.3]\n", "");
     assert!(error_of(&closed).contains("[domain]"), "no container, no inside solid, no domain");
 }
+
+#[test]
+fn the_grid_solvers_preconditioner_is_chosen_and_survives_the_scene_writer() {
+    let flip = |extra: &str| format!("{GOOD}[solver]\nmethod = \"flip\"\n[solver.flip]\n{extra}");
+    let params = |text: &str| match parse_scene(text, "a.toml", "a", None).unwrap().world.solver {
+        meniscus_sph::SolverConfig::Flip(p) => p,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(params(&flip("")).preconditioner, FlipPreconditioner::Mic0);
+    let scene = parse_scene(&flip("preconditioner = \"multigrid\"\n"), "a.toml", "a", None).unwrap();
+    let written = crate::scene_to_native(&scene, "a").toml;
+    assert_eq!(params(&written).preconditioner, FlipPreconditioner::Multigrid, "{written}");
+    let e = error_of(&flip("preconditioner = \"jacobi\"\n"));
+    assert!(e.contains("solver.flip.preconditioner") && e.contains("bad.toml:"), "{e}");
+}

@@ -19,6 +19,7 @@
 mod bodies;
 mod extrapolate;
 mod mac;
+mod multigrid;
 mod pressure;
 pub(crate) mod seeding;
 mod solids;
@@ -71,6 +72,9 @@ pub struct GridReport {
     pub iterations: u32,
     /// Largest remaining cell divergence · Δt / Δx after the solve.
     pub residual: Real,
+    /// Wall time of the pressure solve (s): assembly, preconditioner and conjugate gradients (a measurement,
+    /// not part of the state).
+    pub pressure_seconds: f64,
 }
 
 #[derive(Debug, Default)]
@@ -188,6 +192,8 @@ impl Flip {
             b.velocity.comp[a].par_iter_mut().for_each(|u| *u += g);
         }
         let (grid, solids) = (&self.grid, &self.solids);
+        let started = std::time::Instant::now();
+        b.poisson.preconditioner = self.params.preconditioner;
         let rhs = b.poisson.assemble(grid, &b.fraction, solids, Some(&b.velocity));
         if self.coupled {
             // Bodies inside the solve (Batty et al. 2007), not staggered: stable at any density ratio (added mass).
@@ -196,6 +202,7 @@ impl Flip {
         let tolerance = (self.params.pressure_tolerance * grid.dx / dt) as f64;
         let max = self.params.max_pressure_iterations;
         let (iterations, residual) = b.poisson.solve(&rhs, tolerance, max, &mut b.pressure);
+        let pressure_seconds = started.elapsed().as_secs_f64();
         let impulses: Vec<(Vec3, Vec3)> = b.poisson.bodies.iter().map(|body| body.impulse(&b.pressure)).collect();
         if self.coupled {
             let dynamic = self.moving.solids.iter_mut().filter_map(|s| match &mut s.driver {
@@ -221,6 +228,7 @@ impl Flip {
             liquid_cells: b.poisson.cells.len(),
             iterations,
             residual: (residual * dt as f64 / grid.dx as f64) as Real,
+            pressure_seconds,
         };
         impulses
     }
@@ -238,6 +246,7 @@ impl Flip {
             permute_into(&mut self.affine, &b.perm, &mut b.affine_scratch);
         }
         transfer::marker_fraction(grid, &b.buckets, &particles.positions, self.per_cell, &mut b.fraction);
+        b.poisson.preconditioner = self.params.preconditioner;
         b.poisson.assemble(grid, &b.fraction, solids, None);
         let rhs = b.poisson.density_rhs(&b.fraction, solids, grid.dx);
         let tolerance = (self.params.pressure_tolerance * grid.dx) as f64;

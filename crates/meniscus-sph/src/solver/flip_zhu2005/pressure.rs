@@ -5,11 +5,13 @@
 //! (Gibou, Fedkiw, Cheng & Kang 2002; Enright, Nguyen, Gibou & Fedkiw 2003): towards an air cell the pressure
 //! vanishes at the fraction θ of the way where F crosses ½, which adds w_f / θ to the diagonal. Solved by
 //! conjugate gradients with the modified incomplete Cholesky preconditioner MIC(0) (Bridson, "Fluid Simulation
-//! for Computer Graphics", 2nd ed., §5.4), in f64.
+//! for Computer Graphics", 2nd ed., §5.4) or a multigrid V-cycle (`multigrid.rs`), in f64.
 
 use super::bodies::BodyRows;
 use super::mac::{FaceField, MacGrid};
+use super::multigrid::{Multigrid, Stencil};
 use super::solids::GridSolids;
+use crate::FlipPreconditioner;
 use crate::Real;
 use rayon::prelude::*;
 
@@ -40,6 +42,9 @@ pub(crate) struct Poisson {
     /// The dynamic bodies' low-rank terms J̃ (ρ₀ Δx³ M⁻¹) J̃ᵀ (`bodies.rs`), empty but for the pressure solve of
     /// a world with dynamic bodies.
     pub(crate) bodies: Vec<BodyRows>,
+    /// Which preconditioner [`Self::assemble`] builds and the conjugate gradients apply.
+    pub(crate) preconditioner: FlipPreconditioner,
+    multigrid: Multigrid,
 }
 
 /// One liquid cell's row: diagonal, + neighbour coefficients, + and − neighbours, right-hand side.
@@ -145,7 +150,19 @@ impl Poisson {
             rhs.push(r);
         }
         self.find_closed_pockets();
-        self.build_precon();
+        match self.preconditioner {
+            FlipPreconditioner::Mic0 => self.build_precon(),
+            FlipPreconditioner::Multigrid => {
+                let stencil = Stencil {
+                    diag: self.diag.clone(),
+                    plus: self.plus.clone(),
+                    plus_of: self.plus_of.clone(),
+                    minus_of: self.minus_of.clone(),
+                };
+                let coords = self.cells.iter().map(|&c| grid.cell_at(c as usize).map(|v| v as u32)).collect();
+                self.multigrid.build(stencil, coords, grid.n);
+            }
+        }
         rhs
     }
 
@@ -232,8 +249,16 @@ impl Poisson {
         }
     }
 
-    /// z = M⁻¹ r: the forward and backward triangular solves of MIC(0) (sequential by nature).
+    /// z = M⁻¹ r with the chosen preconditioner.
     fn apply_precon(&self, r: &[f64], z: &mut [f64]) {
+        match self.preconditioner {
+            FlipPreconditioner::Mic0 => self.apply_mic0(r, z),
+            FlipPreconditioner::Multigrid => self.multigrid.apply(r, z),
+        }
+    }
+
+    /// z = M⁻¹ r: the forward and backward triangular solves of MIC(0) (sequential by nature).
+    fn apply_mic0(&self, r: &[f64], z: &mut [f64]) {
         let n = r.len();
         for i in 0..n {
             let mut t = r[i];
