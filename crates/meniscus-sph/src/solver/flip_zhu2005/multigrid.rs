@@ -74,7 +74,7 @@ impl Stencil {
     }
 }
 
-/// One level: its operator and how its unknowns aggregate into the next coarser level's.
+/// One level: its operator, how its unknowns aggregate into the next coarser level's, and its V-cycle buffers.
 #[derive(Debug, Default, Clone)]
 struct Level {
     a: Stencil,
@@ -85,6 +85,10 @@ struct Level {
     /// Each coarser unknown's children here: `children[child_start[c]..child_start[c + 1]]`.
     child_start: Vec<u32>,
     children: Vec<u32>,
+    /// This level's right-hand side, solution and A x in a V-cycle.
+    b: Vec<f64>,
+    x: Vec<f64>,
+    scratch: Vec<f64>,
 }
 
 /// The level hierarchy of one assembled system.
@@ -112,6 +116,12 @@ impl Multigrid {
             }
             self.levels.push(coarse);
         }
+        for level in &mut self.levels {
+            let n = level.a.len();
+            level.b = vec![0.0; n];
+            level.x = vec![0.0; n];
+            level.scratch = vec![0.0; n];
+        }
     }
 
     /// Levels in the hierarchy (for tests and reports).
@@ -121,30 +131,30 @@ impl Multigrid {
     }
 
     /// z = M⁻¹ r: one V-cycle from z = 0.
-    pub(crate) fn apply(&self, r: &[f64], z: &mut [f64]) {
-        self.cycle(0, r, z);
-    }
-
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64]) {
-        let level = &self.levels[l];
-        let n = level.a.len();
-        let mut scratch = vec![0.0; n];
-        if l + 1 == self.levels.len() || level.parent.is_empty() {
-            level.a.smooth_from_zero(b, x, &mut scratch, COARSEST_SWEEPS);
-            return;
+    pub(crate) fn apply(&mut self, r: &[f64], z: &mut [f64]) {
+        let coarsest = self.levels.len() - 1;
+        self.levels[0].b.copy_from_slice(r);
+        for l in 0..coarsest {
+            let (fine, coarse) = self.levels.split_at_mut(l + 1);
+            let (level, next) = (&mut fine[l], &mut coarse[0]);
+            level.a.smooth_from_zero(&level.b, &mut level.x, &mut level.scratch, SWEEPS);
+            level.a.apply(&level.x, &mut level.scratch);
+            let (b, residual) = (&level.b, &mut level.scratch);
+            residual.par_iter_mut().zip(b).for_each(|(s, b)| *s = b - *s);
+            let residual = &level.scratch;
+            next.b.par_iter_mut().enumerate().for_each(|(c, out)| {
+                *out = level.children_of(c).iter().map(|&i| residual[i as usize]).sum();
+            });
         }
-        level.a.smooth_from_zero(b, x, &mut scratch, SWEEPS);
-        level.a.apply(x, &mut scratch);
-        scratch.par_iter_mut().zip(b).for_each(|(s, b)| *s = b - *s);
-        let residual = &scratch;
-        let coarse_b: Vec<f64> = (0..self.levels[l + 1].a.len())
-            .into_par_iter()
-            .map(|c| level.children_of(c).iter().map(|&i| residual[i as usize]).sum())
-            .collect();
-        let mut coarse_x = vec![0.0; coarse_b.len()];
-        self.cycle(l + 1, &coarse_b, &mut coarse_x);
-        x.par_iter_mut().zip(&level.parent).for_each(|(x, &p)| *x += coarse_x[p as usize]);
-        level.a.smooth(b, x, &mut scratch, SWEEPS);
+        let last = &mut self.levels[coarsest];
+        last.a.smooth_from_zero(&last.b, &mut last.x, &mut last.scratch, COARSEST_SWEEPS);
+        for l in (0..coarsest).rev() {
+            let (fine, coarse) = self.levels.split_at_mut(l + 1);
+            let (level, next) = (&mut fine[l], &coarse[0]);
+            level.x.par_iter_mut().zip(&level.parent).for_each(|(x, &p)| *x += next.x[p as usize]);
+            level.a.smooth(&level.b, &mut level.x, &mut level.scratch, SWEEPS);
+        }
+        z.copy_from_slice(&self.levels[0].x);
     }
 }
 

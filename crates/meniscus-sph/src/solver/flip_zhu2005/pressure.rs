@@ -250,7 +250,7 @@ impl Poisson {
     }
 
     /// z = M⁻¹ r with the chosen preconditioner.
-    fn apply_precon(&self, r: &[f64], z: &mut [f64]) {
+    fn apply_precon(&mut self, r: &[f64], z: &mut [f64]) {
         match self.preconditioner {
             FlipPreconditioner::Mic0 => self.apply_mic0(r, z),
             FlipPreconditioner::Multigrid => self.multigrid.apply(r, z),
@@ -306,7 +306,7 @@ impl Poisson {
 
     /// Solves A x = rhs (one value per liquid cell) to max |r| ≤ `tolerance`; returns the iterations and the
     /// final max |r|.
-    pub(crate) fn solve(&self, rhs: &[f64], tolerance: f64, max_iterations: u32, x: &mut Vec<f64>) -> (u32, f64) {
+    pub(crate) fn solve(&mut self, rhs: &[f64], tolerance: f64, max_iterations: u32, x: &mut Vec<f64>) -> (u32, f64) {
         let n = rhs.len();
         x.clear();
         x.resize(n, 0.0);
