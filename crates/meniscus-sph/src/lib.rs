@@ -26,6 +26,7 @@ pub(crate) mod diffuse_ihmsen2012;
 pub(crate) mod emission;
 pub(crate) mod emitter;
 pub(crate) mod error;
+pub(crate) mod floor;
 pub(crate) mod fluid_volume;
 pub(crate) mod frame;
 pub mod kernels;

@@ -130,12 +130,7 @@ impl SparseGrid {
     #[inline]
     fn cell_of(&self, p: Vec3) -> ([isize; 3], Vec3) {
         let u = (p - self.origin) * self.inv_spacing;
-        // floor by truncation (exact for |u| < 2²³, as every node index is), without the libm call.
-        let floor = |v: Real| {
-            let f = v as i32 as Real;
-            if f > v { f - 1.0 } else { f }
-        };
-        let base = Vec3::new(floor(u.x), floor(u.y), floor(u.z));
+        let base = crate::floor::floor3(u);
         ([base.x as isize, base.y as isize, base.z as isize], u - base)
     }
 

@@ -40,7 +40,7 @@ impl MacGrid {
     /// The cell holding `p`, clamped into the grid.
     #[inline]
     pub(crate) fn cell_of(&self, p: Vec3) -> [usize; 3] {
-        let u = ((p - self.origin) * self.inv_dx).floor();
+        let u = crate::floor::floor3((p - self.origin) * self.inv_dx);
         [0, 1, 2].map(|a| (u[a].max(0.0) as usize).min(self.n[a] - 1))
     }
 
@@ -77,7 +77,7 @@ impl MacGrid {
         for a in 0..3 {
             let hi = (dims[a] - 1) as Real;
             let x = u[a].clamp(0.0, hi);
-            let b = (x.floor() as usize).min(dims[a] - 2);
+            let b = (crate::floor::floor(x) as usize).min(dims[a] - 2);
             base[a] = b;
             t[a] = x - b as Real;
         }

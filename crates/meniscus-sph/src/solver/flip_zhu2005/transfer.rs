@@ -114,7 +114,7 @@ fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, velocities: bo
             offset[q] = 0.0;
         }
         let t = u - offset;
-        let base = t.floor();
+        let base = crate::floor::floor3(t);
         let f = t - base;
         let b = [base.x as isize, base.y as isize, base.z as isize];
         let value = if q < 3 { m.velocities[p][q] } else { 0.0 };
