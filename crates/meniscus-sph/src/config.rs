@@ -289,9 +289,10 @@ pub struct FlipParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FlipPreconditioner {
     /// Modified incomplete Cholesky, MIC(0) (Bridson 2015, §5.4): sequential triangular solves.
-    #[default]
     Mic0,
-    /// One multigrid V-cycle (2 × 2 × 2 aggregation, Galerkin coarse operators, damped Jacobi): parallel.
+    /// One multigrid V-cycle (2 × 2 × 2 aggregation, Galerkin coarse operators, damped Jacobi): parallel; the
+    /// faster from 64³ cells up and as fast on the built-in scenes (`bench/RESULTS.md`).
+    #[default]
     Multigrid,
 }
 
@@ -305,7 +306,7 @@ impl Default for FlipParams {
             max_dt: 0.01,
             pressure_tolerance: 1.0e-5,
             max_pressure_iterations: 400,
-            preconditioner: FlipPreconditioner::Mic0,
+            preconditioner: FlipPreconditioner::Multigrid,
         }
     }
 }

@@ -369,10 +369,10 @@ fn the_grid_solvers_preconditioner_is_chosen_and_survives_the_scene_writer() {
         meniscus_sph::SolverConfig::Flip(p) => p,
         other => panic!("{other:?}"),
     };
-    assert_eq!(params(&flip("")).preconditioner, FlipPreconditioner::Mic0);
-    let scene = parse_scene(&flip("preconditioner = \"multigrid\"\n"), "a.toml", "a", None).unwrap();
+    assert_eq!(params(&flip("")).preconditioner, FlipPreconditioner::Multigrid);
+    let scene = parse_scene(&flip("preconditioner = \"mic0\"\n"), "a.toml", "a", None).unwrap();
     let written = crate::scene_to_native(&scene, "a").toml;
-    assert_eq!(params(&written).preconditioner, FlipPreconditioner::Multigrid, "{written}");
+    assert_eq!(params(&written).preconditioner, FlipPreconditioner::Mic0, "{written}");
     let e = error_of(&flip("preconditioner = \"jacobi\"\n"));
     assert!(e.contains("solver.flip.preconditioner") && e.contains("bad.toml:"), "{e}");
 }

@@ -21,6 +21,8 @@ const COARSEST_SWEEPS: usize = 30;
 const COARSEST_UNKNOWNS: usize = 512;
 /// Most levels.
 const MAX_LEVELS: usize = 10;
+/// Fewest unknowns per parallel task: the coarse levels' loops are too short to pay for splitting.
+const MIN_TASK: usize = 4096;
 
 /// A symmetric 7-point operator over some cells: the diagonal and, per axis, the coefficient to the + neighbour
 /// and the + and − neighbours' unknowns ([`NONE`] where there is none).
@@ -35,7 +37,7 @@ pub(crate) struct Stencil {
 impl Stencil {
     /// out = A s.
     pub(crate) fn apply(&self, s: &[f64], out: &mut [f64]) {
-        out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        out.par_iter_mut().with_min_len(MIN_TASK).enumerate().for_each(|(i, o)| {
             let mut v = self.diag[i] * s[i];
             for a in 0..3 {
                 let p = self.plus_of[i][a];
@@ -57,7 +59,7 @@ impl Stencil {
 
     /// `sweeps` damped-Jacobi sweeps on A x = b from x = 0; `scratch` holds A x.
     fn smooth_from_zero(&self, b: &[f64], x: &mut [f64], scratch: &mut [f64], sweeps: usize) {
-        x.par_iter_mut().zip(b).zip(&self.diag).for_each(|((x, b), d)| *x = OMEGA * b / d);
+        x.par_iter_mut().with_min_len(MIN_TASK).zip(b).zip(&self.diag).for_each(|((x, b), d)| *x = OMEGA * b / d);
         self.smooth(b, x, scratch, sweeps - 1);
     }
 
@@ -66,6 +68,7 @@ impl Stencil {
         for _ in 0..sweeps {
             self.apply(x, scratch);
             x.par_iter_mut()
+                .with_min_len(MIN_TASK)
                 .zip(b)
                 .zip(scratch.par_iter())
                 .zip(&self.diag)
@@ -140,9 +143,9 @@ impl Multigrid {
             level.a.smooth_from_zero(&level.b, &mut level.x, &mut level.scratch, SWEEPS);
             level.a.apply(&level.x, &mut level.scratch);
             let (b, residual) = (&level.b, &mut level.scratch);
-            residual.par_iter_mut().zip(b).for_each(|(s, b)| *s = b - *s);
+            residual.par_iter_mut().with_min_len(MIN_TASK).zip(b).for_each(|(s, b)| *s = b - *s);
             let residual = &level.scratch;
-            next.b.par_iter_mut().enumerate().for_each(|(c, out)| {
+            next.b.par_iter_mut().with_min_len(MIN_TASK).enumerate().for_each(|(c, out)| {
                 *out = level.children_of(c).iter().map(|&i| residual[i as usize]).sum();
             });
         }
@@ -151,7 +154,12 @@ impl Multigrid {
         for l in (0..coarsest).rev() {
             let (fine, coarse) = self.levels.split_at_mut(l + 1);
             let (level, next) = (&mut fine[l], &coarse[0]);
-            level.x.par_iter_mut().zip(&level.parent).for_each(|(x, &p)| *x += next.x[p as usize]);
+            level
+                .x
+                .par_iter_mut()
+                .with_min_len(MIN_TASK)
+                .zip(&level.parent)
+                .for_each(|(x, &p)| *x += next.x[p as usize]);
             level.a.smooth(&level.b, &mut level.x, &mut level.scratch, SWEEPS);
         }
         z.copy_from_slice(&self.levels[0].x);
