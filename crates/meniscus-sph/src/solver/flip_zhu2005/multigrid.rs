@@ -34,10 +34,19 @@ pub(crate) struct Stencil {
     pub(crate) minus_of: Vec<[u32; 3]>,
 }
 
-impl Stencil {
-    /// out = A s.
-    pub(crate) fn apply(&self, s: &[f64], out: &mut [f64]) {
-        out.par_iter_mut().with_min_len(MIN_TASK).enumerate().for_each(|(i, o)| {
+/// A borrowed 7-point operator (the fields of a [`Stencil`], or of the pressure system itself).
+#[derive(Clone, Copy)]
+pub(crate) struct StencilView<'a> {
+    pub(crate) diag: &'a [f64],
+    pub(crate) plus: &'a [[f64; 3]],
+    pub(crate) plus_of: &'a [[u32; 3]],
+    pub(crate) minus_of: &'a [[u32; 3]],
+}
+
+impl StencilView<'_> {
+    /// out = A s, in parallel tasks of at least `min_len` rows.
+    pub(crate) fn apply(self, s: &[f64], out: &mut [f64], min_len: usize) {
+        out.par_iter_mut().with_min_len(min_len).enumerate().for_each(|(i, o)| {
             let mut v = self.diag[i] * s[i];
             for a in 0..3 {
                 let p = self.plus_of[i][a];
@@ -51,6 +60,14 @@ impl Stencil {
             }
             *o = v;
         });
+    }
+}
+
+impl Stencil {
+    /// out = A s.
+    pub(crate) fn apply(&self, s: &[f64], out: &mut [f64]) {
+        let view = StencilView { diag: &self.diag, plus: &self.plus, plus_of: &self.plus_of, minus_of: &self.minus_of };
+        view.apply(s, out, MIN_TASK);
     }
 
     fn len(&self) -> usize {

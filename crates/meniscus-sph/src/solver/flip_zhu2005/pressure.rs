@@ -9,7 +9,7 @@
 
 use super::bodies::BodyRows;
 use super::mac::{FaceField, MacGrid};
-use super::multigrid::{Multigrid, Stencil};
+use super::multigrid::{Multigrid, Stencil, StencilView};
 use super::solids::GridSolids;
 use crate::FlipPreconditioner;
 use crate::Real;
@@ -285,20 +285,8 @@ impl Poisson {
 
     /// out = A s.
     fn apply(&self, s: &[f64], out: &mut [f64]) {
-        out.par_iter_mut().enumerate().for_each(|(i, o)| {
-            let mut v = self.diag[i] * s[i];
-            for a in 0..3 {
-                let p = self.plus_of[i][a];
-                if p != NONE {
-                    v += self.plus[i][a] * s[p as usize];
-                }
-                let m = self.minus_of[i][a];
-                if m != NONE {
-                    v += self.plus[m as usize][a] * s[m as usize];
-                }
-            }
-            *o = v;
-        });
+        let view = StencilView { diag: &self.diag, plus: &self.plus, plus_of: &self.plus_of, minus_of: &self.minus_of };
+        view.apply(s, out, 1);
         for body in &self.bodies {
             body.add_low_rank(s, out);
         }
