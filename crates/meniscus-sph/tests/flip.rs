@@ -157,6 +157,8 @@ fn multigrid_preconditioned_solves_match_mic0_and_do_not_depend_on_the_thread_co
         "15 steps: CG iterations MIC(0) {mic_iterations}, multigrid {mg_iterations}; markers at most {apart:.2e} m apart"
     );
     assert!(apart < 1.0e-4, "MIC(0) and multigrid runs {apart} m apart (cells 1 cm)");
+    // Each run used its own preconditioner: the V-cycle needs fewer iterations than MIC(0) (measured 133 / 218).
+    assert!(mg_iterations < mic_iterations, "multigrid {mg_iterations} CG iterations, MIC(0) {mic_iterations}");
     let (_, v, _) = run(with(FlipPreconditioner::Multigrid, true), 2);
     let vmax = v.iter().map(|v| v.length()).fold(0.0, Real::max);
     assert!(vmax < 1.0e-4, "a full tank moves at {vmax} m/s with multigrid");

@@ -126,7 +126,7 @@ impl Flip {
         let per_cell = (dx / marker_spacing).powi(3);
         let affine =
             if params.transfer == FlipTransfer::Apic { vec![[Vec3::ZERO; 3]; markers.len()] } else { Vec::new() };
-        let flip = Self {
+        let mut flip = Self {
             params,
             grid,
             solids,
@@ -139,6 +139,7 @@ impl Flip {
             buffers: Buffers::default(),
             last: GridReport::default(),
         };
+        flip.buffers.poisson.preconditioner = flip.params.preconditioner;
         Ok((flip, markers))
     }
 
@@ -193,7 +194,6 @@ impl Flip {
         }
         let (grid, solids) = (&self.grid, &self.solids);
         let started = std::time::Instant::now();
-        b.poisson.preconditioner = self.params.preconditioner;
         let rhs = b.poisson.assemble(grid, &b.fraction, solids, Some(&b.velocity));
         if self.coupled {
             // Bodies inside the solve (Batty et al. 2007), not staggered: stable at any density ratio (added mass).
@@ -246,7 +246,6 @@ impl Flip {
             permute_into(&mut self.affine, &b.perm, &mut b.affine_scratch);
         }
         transfer::marker_fraction(grid, &b.buckets, &particles.positions, self.per_cell, &mut b.fraction);
-        b.poisson.preconditioner = self.params.preconditioner;
         b.poisson.assemble(grid, &b.fraction, solids, None);
         let rhs = b.poisson.density_rhs(&b.fraction, solids, grid.dx);
         let tolerance = (self.params.pressure_tolerance * grid.dx) as f64;
