@@ -163,8 +163,6 @@ impl Flip {
         if !self.affine.is_empty() {
             permute_into(&mut self.affine, &b.perm, &mut b.affine_scratch);
         }
-        b.velocity.reset(&self.grid);
-        b.weight.reset(&self.grid);
         let markers =
             Markers { positions: &particles.positions, velocities: &particles.velocities, affine: &self.affine };
         let (grid, per_cell) = (&self.grid, self.per_cell);
@@ -297,7 +295,7 @@ impl Flip {
         self.solids.update(&self.grid, t_end, &self.moving);
     }
 
-    /// Grid → markers, advection, solids, and the markers' pressures.
+    /// Grid → markers with their advection, solids, and the markers' pressures.
     fn update_markers(&mut self, particles: &mut FluidParticles, dt: Real) -> usize {
         let b = &mut self.buffers;
         let gather = match self.params.transfer {
@@ -305,16 +303,9 @@ impl Flip {
             FlipTransfer::Apic => Gather::Apic,
         };
         let p = particles;
-        transfer::faces_to_particles(
-            &self.grid,
-            &b.velocity,
-            gather,
-            &p.positions,
-            &mut p.velocities,
-            &mut self.affine,
-        );
         b.starts.clone_from(&p.positions);
-        transfer::advect(&self.grid, &b.velocity, dt, &mut p.positions);
+        let (x, v) = (&mut p.positions, &mut p.velocities);
+        transfer::gather_and_advect(&self.grid, &b.velocity, gather, dt, x, v, &mut self.affine);
         let margin = 0.25 * self.marker_spacing;
         let (grid, solids) = (&self.grid, &self.solids);
         solids.clip_paths(grid, &b.starts, &mut p.positions);

@@ -180,6 +180,8 @@ pub(crate) fn trilinear(f: &[Real], dims: [usize; 3], b: [usize; 3], t: Vec3) ->
 pub(crate) struct CellBuckets {
     pub(crate) start: Vec<u32>,
     cell: Vec<u32>,
+    /// The next free slot per cell while the permutation is filled (kept to reuse its memory).
+    next: Vec<u32>,
 }
 
 impl CellBuckets {
@@ -196,11 +198,11 @@ impl CellBuckets {
         for c in 0..grid.cells() {
             self.start[c + 1] += self.start[c];
         }
-        let mut next = self.start.clone();
+        self.next.clone_from(&self.start);
         perm.clear();
         perm.resize(positions.len(), 0);
         for (i, &c) in self.cell.iter().enumerate() {
-            let slot = &mut next[c as usize];
+            let slot = &mut self.next[c as usize];
             perm[*slot as usize] = i as u32;
             *slot += 1;
         }

@@ -15,15 +15,11 @@ pub(crate) struct Markers<'a> {
     pub(crate) affine: &'a [[Vec3; 3]],
 }
 
-/// Quantities splatted per cell: (Σ w v, Σ w) of the lower x, y and z faces, then Σ w at the centre.
-const SPLAT: usize = 7;
-
 /// Splats the particles on the grid: each cell's lower x, y and z faces get Σ w (vₐ + cₐ·(x_f − x_p)) / Σ w in
 /// `velocity` and Σ w in `weight` (0 where no particle reaches), and its centre the marker fraction
 /// F = Σ w / `per_cell` (the trilinear weights are a partition of unity, so F = ½ on a flat surface of a
-/// uniform block and 1 inside it). The markers of each z-layer of cells scatter into a private buffer of the
-/// three layers they reach, in cell order; the layers' buffers are then summed in a fixed order, so the sums do
-/// not depend on the thread count. The faces on the grid's upper boundary (in the solid padding) stay zero.
+/// uniform block and 1 inside it). The sums go straight into the fields (see [`scatter`]); the faces on the
+/// grid's upper boundary (in the solid padding) stay zero.
 pub(crate) fn particles_to_grid(
     grid: &MacGrid,
     buckets: &CellBuckets,
@@ -33,118 +29,30 @@ pub(crate) fn particles_to_grid(
     weight_sum: &mut FaceField,
     fraction: &mut Vec<Real>,
 ) {
-    let sums = scatter_layers(grid, buckets, markers, true);
+    velocity.reset(grid);
+    weight_sum.reset(grid);
     fraction.clear();
     fraction.resize(grid.cells(), 0.0);
-    let inv = 1.0 / per_cell;
+    {
+        let [vx, vy, vz] = &mut velocity.comp;
+        let [wx, wy, wz] = &mut weight_sum.comp;
+        let mut targets = [
+            Target::faces(grid, 0, vx),
+            Target::faces(grid, 0, wx),
+            Target::faces(grid, 1, vy),
+            Target::faces(grid, 1, wy),
+            Target::faces(grid, 2, vz),
+            Target::faces(grid, 2, wz),
+            Target::cells(grid, fraction),
+        ];
+        scatter(grid, buckets, markers, &mut targets);
+    }
     for a in 0..3 {
-        let dims = grid.face_dims(a);
-        let (vel, wsum) = (&mut velocity.comp[a], &mut weight_sum.comp[a]);
-        vel.par_iter_mut().zip(wsum.par_iter_mut()).enumerate().for_each(|(f, (v, w))| {
-            let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
-            if i[a] == grid.n[a] {
-                (*v, *w) = (0.0, 0.0);
-                return;
-            }
-            let s = sums.at(grid, i);
-            *w = s[1 + 2 * a];
-            *v = if *w > 0.0 { s[2 * a] / *w } else { 0.0 };
-        });
+        let (vel, wsum) = (&mut velocity.comp[a], &weight_sum.comp[a]);
+        vel.par_iter_mut().zip(wsum.par_iter()).for_each(|(v, &w)| *v = if w > 0.0 { *v / w } else { 0.0 });
     }
-    fraction.par_iter_mut().enumerate().for_each(|(c, f)| *f = sums.at(grid, grid.cell_at(c))[6] * inv);
-}
-
-/// Per z-layer of cells, the sums its markers scattered into the layers below, at and above it.
-struct LayerSums {
-    /// `layers[k]`: layer k's markers' contributions to layers k − 1, k, k + 1 (`SPLAT` values per cell).
-    layers: Vec<Vec<[Real; SPLAT]>>,
-}
-
-impl LayerSums {
-    /// The total of cell `c`: from layers c_z + 1, c_z, c_z − 1, in that fixed order.
-    #[inline]
-    fn at(&self, grid: &MacGrid, c: [usize; 3]) -> [Real; SPLAT] {
-        let plane = grid.n[0] * grid.n[1];
-        let local = c[0] + grid.n[0] * c[1];
-        let mut out = [0.0; SPLAT];
-        for (source, slot) in [(c[2] + 1, 0usize), (c[2], 1), (c[2].wrapping_sub(1), 2)] {
-            if let Some(layer) = self.layers.get(source)
-                && !layer.is_empty()
-            {
-                let v = &layer[slot * plane + local];
-                for q in 0..SPLAT {
-                    out[q] += v[q];
-                }
-            }
-        }
-        out
-    }
-}
-
-/// The scatter of every layer's markers (with velocities when `velocities`, else the centre weight only).
-fn scatter_layers(grid: &MacGrid, buckets: &CellBuckets, m: Markers, velocities: bool) -> LayerSums {
-    let plane = grid.n[0] * grid.n[1];
-    let layers = (0..grid.n[2])
-        .into_par_iter()
-        .map(|k| {
-            let span = buckets.start[k * plane] as usize..buckets.start[(k + 1) * plane] as usize;
-            if span.is_empty() {
-                return Vec::new();
-            }
-            let mut buffer = vec![[0.0; SPLAT]; 3 * plane];
-            for p in span {
-                scatter_marker(grid, m, p, k, velocities, &mut buffer);
-            }
-            buffer
-        })
-        .collect();
-    LayerSums { layers }
-}
-
-/// Adds marker `p` (in cell layer `k`) to `buffer` (layers k − 1, k, k + 1).
-#[inline]
-fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, velocities: bool, buffer: &mut [[Real; SPLAT]]) {
-    let x = m.positions[p];
-    let plane = grid.n[0] * grid.n[1];
-    let u = (x - grid.origin) * grid.inv_dx;
-    // Quantity q samples at offset (½, ½, ½) minus ½ along axis q (faces) or nothing (q = 3, the centre).
-    for q in (if velocities { 0 } else { 3 })..4 {
-        let mut offset = Vec3::splat(0.5);
-        if q < 3 {
-            offset[q] = 0.0;
-        }
-        let t = u - offset;
-        let base = crate::floor::floor3(t);
-        let f = t - base;
-        let b = [base.x as isize, base.y as isize, base.z as isize];
-        let value = if q < 3 { m.velocities[p][q] } else { 0.0 };
-        for corner in 0..8 {
-            let o = [corner & 1, (corner >> 1) & 1, corner >> 2];
-            let c = [b[0] + o[0] as isize, b[1] + o[1] as isize, b[2] + o[2] as isize];
-            if c[0] < 0 || c[1] < 0 || c[0] >= grid.n[0] as isize || c[1] >= grid.n[1] as isize {
-                continue;
-            }
-            let slot = c[2] - k as isize + 1;
-            if !(0..3).contains(&slot) {
-                continue;
-            }
-            let w = (if o[0] == 1 { f.x } else { 1.0 - f.x })
-                * (if o[1] == 1 { f.y } else { 1.0 - f.y })
-                * (if o[2] == 1 { f.z } else { 1.0 - f.z });
-            let cell = &mut buffer[slot as usize * plane + c[0] as usize + grid.n[0] * c[1] as usize];
-            if q == 3 {
-                cell[6] += w;
-                continue;
-            }
-            let mut v = value;
-            if !m.affine.is_empty() {
-                let xf = grid.origin + (Vec3::new(c[0] as Real, c[1] as Real, c[2] as Real) + offset) * grid.dx;
-                v += m.affine[p][q].dot(xf - x);
-            }
-            cell[2 * q] += w * v;
-            cell[2 * q + 1] += w;
-        }
-    }
+    let inv = 1.0 / per_cell;
+    fraction.par_iter_mut().for_each(|f| *f *= inv);
 }
 
 /// The marker fraction F alone at every cell centre (see [`particles_to_grid`]).
@@ -155,12 +63,131 @@ pub(crate) fn marker_fraction(
     per_cell: Real,
     out: &mut Vec<Real>,
 ) {
-    let markers = Markers { positions, velocities: &[], affine: &[] };
-    let sums = scatter_layers(grid, buckets, markers, false);
     out.clear();
     out.resize(grid.cells(), 0.0);
+    let markers = Markers { positions, velocities: &[], affine: &[] };
+    scatter(grid, buckets, markers, &mut [Target::cells(grid, out)]);
     let inv = 1.0 / per_cell;
-    out.par_iter_mut().enumerate().for_each(|(c, f)| *f = sums.at(grid, grid.cell_at(c))[6] * inv);
+    out.par_iter_mut().for_each(|f| *f *= inv);
+}
+
+/// One field the markers splat into: samples x fastest, `row` per x-row and `slab` per z-layer.
+struct Target<'a> {
+    data: &'a mut [Real],
+    row: usize,
+    slab: usize,
+}
+
+impl<'a> Target<'a> {
+    fn faces(grid: &MacGrid, a: usize, data: &'a mut [Real]) -> Self {
+        let d = grid.face_dims(a);
+        Self { data, row: d[0], slab: d[0] * d[1] }
+    }
+
+    fn cells(grid: &MacGrid, data: &'a mut [Real]) -> Self {
+        Self { data, row: grid.n[0], slab: grid.n[0] * grid.n[1] }
+    }
+}
+
+/// The slabs k − 1, k, k + 1 (of `layers`) of one target, for the layers k ≡ `phase` (mod 3), in order.
+type LayerSlabs<'a> = [Option<&'a mut [Real]>; 3];
+
+/// Adds every marker's trilinear weights (and weighted velocities) to `targets`: the six face sums
+/// (Σ w v, Σ w per component) and the centre weight, or the centre weight alone when `targets` has one entry.
+/// A marker in cell layer k reaches layers k − 1 … k + 1 only, so the layers three apart write disjoint slabs
+/// and run in parallel, in three phases one after the other: every sample's sum then has one fixed order (phase,
+/// layer, markers in cell order), so the sums do not depend on the thread count, and nothing is allocated but
+/// the slab views.
+fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, targets: &mut [Target]) {
+    let (layers, plane) = (grid.n[2], grid.n[0] * grid.n[1]);
+    let rows: Vec<usize> = targets.iter().map(|t| t.row).collect();
+    for phase in 0..3.min(layers) {
+        let mut views: Vec<_> =
+            targets.iter_mut().map(|t| phase_slabs(t.data, t.slab, layers, phase).into_iter()).collect();
+        let tasks: Vec<(usize, Vec<LayerSlabs>)> = (phase..layers)
+            .step_by(3)
+            .map(|k| (k, views.iter_mut().map(|v| v.next().unwrap_or([None, None, None])).collect()))
+            .collect();
+        tasks.into_par_iter().for_each(|(k, mut slabs)| {
+            let span = buckets.start[k * plane] as usize..buckets.start[(k + 1) * plane] as usize;
+            for p in span {
+                scatter_marker(grid, m, p, k, &rows, &mut slabs);
+            }
+        });
+    }
+}
+
+/// The slabs of `data` (`slab` values each, the first `layers` of them) that the layers k = `phase`,
+/// `phase` + 3, … reach, as [k − 1, k, k + 1] (`None` beyond the grid).
+fn phase_slabs(data: &mut [Real], slab: usize, layers: usize, phase: usize) -> Vec<LayerSlabs<'_>> {
+    // padded[i] is slab i − 1, so layer k's slabs are padded[k .. k + 3].
+    let padded = std::iter::once(None).chain(data.chunks_mut(slab).take(layers).map(Some));
+    let mut it = padded.skip(phase);
+    let count = (layers - phase).div_ceil(3);
+    (0..count).map(|_| [it.next().flatten(), it.next().flatten(), it.next().flatten()]).collect()
+}
+
+/// Adds marker `p` (in cell layer `k`) to the slabs of its layer: with seven targets its face sums and centre
+/// weight, with one its centre weight only.
+#[inline]
+fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize], slabs: &mut [LayerSlabs]) {
+    let x = m.positions[p];
+    let u = (x - grid.origin) * grid.inv_dx;
+    let centre = slabs.len() - 1;
+    let n = [grid.n[0] as isize, grid.n[1] as isize];
+    // Quantity q samples at offset (½, ½, ½) minus ½ along axis q (faces) or nothing (q = 3, the centre).
+    for q in (if centre == 0 { 3 } else { 0 })..4 {
+        let mut offset = Vec3::splat(0.5);
+        if q < 3 {
+            offset[q] = 0.0;
+        }
+        let t = u - offset;
+        let base = crate::floor::floor3(t);
+        let f = t - base;
+        let b = [base.x as isize, base.y as isize, base.z as isize];
+        let weights = [[1.0 - f.x, f.x], [1.0 - f.y, f.y], [1.0 - f.z, f.z]];
+        let value = if q < 3 { m.velocities[p][q] } else { 0.0 };
+        for oz in 0..2 {
+            let slot = b[2] + oz as isize - k as isize + 1;
+            if !(0..3).contains(&slot) {
+                continue;
+            }
+            let slot = slot as usize;
+            for oy in 0..2 {
+                let c1 = b[1] + oy as isize;
+                if c1 < 0 || c1 >= n[1] {
+                    continue;
+                }
+                let wyz = weights[1][oy] * weights[2][oz];
+                for ox in 0..2 {
+                    let c0 = b[0] + ox as isize;
+                    if c0 < 0 || c0 >= n[0] {
+                        continue;
+                    }
+                    let w = weights[0][ox] * wyz;
+                    let (c0, c1) = (c0 as usize, c1 as usize);
+                    if q == 3 {
+                        if let Some(s) = &mut slabs[centre][slot] {
+                            s[c0 + rows[centre] * c1] += w;
+                        }
+                        continue;
+                    }
+                    let mut v = value;
+                    if !m.affine.is_empty() {
+                        let c = Vec3::new(c0 as Real, c1 as Real, (b[2] + oz as isize) as Real);
+                        v += m.affine[p][q].dot(grid.origin + (c + offset) * grid.dx - x);
+                    }
+                    let i = c0 + rows[2 * q] * c1;
+                    if let Some(s) = &mut slabs[2 * q][slot] {
+                        s[i] += w * v;
+                    }
+                    if let Some(s) = &mut slabs[2 * q + 1][slot] {
+                        s[i] += w;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// How the grid velocity goes back to the particles.
@@ -172,38 +199,40 @@ pub(crate) enum Gather<'a> {
     Apic,
 }
 
-/// New particle velocities (and APIC affine rows) from the projected grid velocity `after`.
-pub(crate) fn faces_to_particles(
+/// New particle velocities (and APIC affine rows) from the projected grid velocity `after`, and the particles
+/// moved over `dt` (s) by second-order Runge–Kutta (midpoint) in it. The first stage's velocity is the gather's
+/// u(xₚ), so each particle samples the grid twice, not three times.
+pub(crate) fn gather_and_advect(
     grid: &MacGrid,
     after: &FaceField,
     gather: Gather,
-    positions: &[Vec3],
+    dt: Real,
+    positions: &mut [Vec3],
     velocities: &mut [Vec3],
     affine: &mut [[Vec3; 3]],
 ) {
+    let advect = |x: &mut Vec3, u: Vec3| {
+        let mid = *x + 0.5 * dt * u;
+        *x += dt * after.sample(grid, mid);
+    };
     match gather {
         Gather::Flip { before, ratio } => {
-            velocities.par_iter_mut().zip(positions.par_iter()).for_each(|(v, &p)| {
-                let (u, old) = after.sample_with(before, grid, p);
+            velocities.par_iter_mut().zip(positions.par_iter_mut()).for_each(|(v, x)| {
+                let (u, old) = after.sample_with(before, grid, *x);
                 *v = ratio * (*v + u - old) + (1.0 - ratio) * u;
+                advect(x, u);
             });
         }
         Gather::Apic => {
-            velocities.par_iter_mut().zip(affine.par_iter_mut()).zip(positions.par_iter()).for_each(|((v, c), &p)| {
+            let markers = velocities.par_iter_mut().zip(affine.par_iter_mut()).zip(positions.par_iter_mut());
+            markers.for_each(|((v, c), x)| {
                 for a in 0..3 {
-                    let (value, grad) = after.sample_gradient(grid, a, p);
+                    let (value, grad) = after.sample_gradient(grid, a, *x);
                     v[a] = value;
                     c[a] = grad;
                 }
+                advect(x, *v);
             });
         }
     }
-}
-
-/// Second-order Runge–Kutta (midpoint) positions through the grid velocity over `dt` (s).
-pub(crate) fn advect(grid: &MacGrid, velocity: &FaceField, dt: Real, positions: &mut [Vec3]) {
-    positions.par_iter_mut().for_each(|x| {
-        let mid = *x + 0.5 * dt * velocity.sample(grid, *x);
-        *x += dt * velocity.sample(grid, mid);
-    });
 }
