@@ -19,8 +19,8 @@ pub(crate) fn extrapolate(
 ) {
     for (a, valid) in valid.iter_mut().enumerate() {
         let dims = grid.face_dims(a);
-        let neighbours = |f: usize| {
-            let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+        let at = |f: usize| [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
+        let neighbours_at = |f: usize, i: [usize; 3]| {
             let strides = [1, dims[0], dims[0] * dims[1]];
             let mut out = [usize::MAX; 6];
             for axis in 0..3 {
@@ -33,11 +33,19 @@ pub(crate) fn extrapolate(
             }
             out
         };
+        let neighbours = |f: usize| neighbours_at(f, at(f));
         let values = &mut u.comp[a];
         let ok = &*valid;
-        let mut front: Vec<usize> = (0..values.len())
+        // The first front row by row (no division per face), in face order.
+        let mut front: Vec<usize> = (0..values.len() / dims[0])
             .into_par_iter()
-            .filter(|&f| !ok[f] && neighbours(f).iter().any(|&g| g != usize::MAX && ok[g]))
+            .flat_map_iter(|row| {
+                let (j, k) = (row % dims[1], row / dims[1]);
+                (0..dims[0])
+                    .map(move |i| (row * dims[0] + i, [i, j, k]))
+                    .filter(|&(f, i)| !ok[f] && neighbours_at(f, i).iter().any(|&g| g != usize::MAX && ok[g]))
+            })
+            .map(|(f, _)| f)
             .collect();
         let mut seen = vec![false; values.len()];
         for _ in 0..layers {

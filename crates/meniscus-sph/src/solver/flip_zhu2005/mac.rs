@@ -93,6 +93,41 @@ pub(crate) fn face_offset(a: usize) -> Vec3 {
     o
 }
 
+/// The stencils of the three face components at one point. Along each axis the samples of the component
+/// normal to it sit at offset 0 (n + 1 of them) and those of the other two at offset ½ (n of them), so two
+/// clamped lookups per axis serve all three components; each is [`MacGrid::stencil`]'s, to the bit.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FaceStencils {
+    /// Per axis: (lower sample, fraction) on the faces normal to it.
+    on: [(usize, Real); 3],
+    /// Per axis: (lower sample, fraction) between those faces.
+    half: [(usize, Real); 3],
+}
+
+impl FaceStencils {
+    #[inline]
+    pub(crate) fn at(grid: &MacGrid, p: Vec3) -> Self {
+        let u = (p - grid.origin) * grid.inv_dx;
+        let lookup = |x: Real, count: usize| {
+            let x = x.clamp(0.0, (count - 1) as Real);
+            let b = (crate::floor::floor(x) as usize).min(count - 2);
+            (b, x - b as Real)
+        };
+        Self {
+            on: [0, 1, 2].map(|a| lookup(u[a], grid.n[a] + 1)),
+            half: [0, 1, 2].map(|a| lookup(u[a] - 0.5, grid.n[a])),
+        }
+    }
+
+    /// The lower corner and fractions of component `a`'s stencil.
+    #[inline]
+    pub(crate) fn component(&self, a: usize) -> ([usize; 3], Vec3) {
+        let pick = |ax: usize| if ax == a { self.on[ax] } else { self.half[ax] };
+        let (x, y, z) = (pick(0), pick(1), pick(2));
+        ([x.0, y.0, z.0], Vec3::new(x.1, y.1, z.1))
+    }
+}
+
 /// One array per velocity component on its faces, x fastest.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FaceField {
@@ -114,27 +149,32 @@ impl FaceField {
     }
 
     /// Trilinear interpolation of the three components at `p` (m/s).
+    #[inline]
     pub(crate) fn sample(&self, grid: &MacGrid, p: Vec3) -> Vec3 {
-        Vec3::new(
-            self.sample_component(grid, 0, p),
-            self.sample_component(grid, 1, p),
-            self.sample_component(grid, 2, p),
-        )
+        let s = FaceStencils::at(grid, p);
+        let mut out = Vec3::ZERO;
+        for a in 0..3 {
+            let (b, t) = s.component(a);
+            out[a] = trilinear(&self.comp[a], grid.face_dims(a), b, t);
+        }
+        out
     }
 
     /// This field and `other` at `p`, from one stencil per component.
+    #[inline]
     pub(crate) fn sample_with(&self, other: &FaceField, grid: &MacGrid, p: Vec3) -> (Vec3, Vec3) {
+        let s = FaceStencils::at(grid, p);
         let (mut a_out, mut b_out) = (Vec3::ZERO, Vec3::ZERO);
         for a in 0..3 {
             let dims = grid.face_dims(a);
-            let (b, t) = grid.stencil(p, face_offset(a), dims);
+            let (b, t) = s.component(a);
             a_out[a] = trilinear(&self.comp[a], dims, b, t);
             b_out[a] = trilinear(&other.comp[a], dims, b, t);
         }
         (a_out, b_out)
     }
 
-    #[inline]
+    #[cfg(test)]
     pub(crate) fn sample_component(&self, grid: &MacGrid, a: usize, p: Vec3) -> Real {
         let dims = grid.face_dims(a);
         let (b, t) = grid.stencil(p, face_offset(a), dims);
@@ -240,6 +280,31 @@ mod tests {
                 assert!((f.sample_component(&grid, a, p) - field(p)).abs() < 1e-5);
                 assert!((v - field(p)).abs() < 1e-5, "{v} against {}", field(p));
                 assert!((g - Vec3::new(2.0, -3.0, 0.5)).length() < 1e-3, "{g}");
+            }
+        }
+    }
+
+    #[test]
+    fn shared_face_stencils_equal_each_components_own() {
+        let grid = MacGrid::covering(&Aabb::new(Vec3::ZERO, Vec3::new(1.0, 0.5, 0.7)), 0.1);
+        let mut f = FaceField::zeros(&grid);
+        for (a, comp) in f.comp.iter_mut().enumerate() {
+            comp.iter_mut().enumerate().for_each(|(i, v)| *v = ((i * 7 + a * 3) % 11) as Real - 5.0);
+        }
+        // Inside, on sample planes, and outside the grid (clamped) on every side.
+        let points = [
+            Vec3::new(0.31, 0.12, 0.44),
+            Vec3::new(0.3, 0.2, 0.45),
+            Vec3::new(-0.5, 0.55, 0.9),
+            Vec3::new(1.4, -0.3, -0.2),
+            Vec3::new(0.999, 0.4999, 0.0001),
+        ];
+        for p in points {
+            let s = FaceStencils::at(&grid, p);
+            for a in 0..3 {
+                let own = grid.stencil(p, face_offset(a), grid.face_dims(a));
+                assert_eq!(s.component(a), own, "component {a} at {p}");
+                assert_eq!(f.sample(&grid, p)[a].to_bits(), f.sample_component(&grid, a, p).to_bits());
             }
         }
     }

@@ -371,28 +371,32 @@ impl Poisson {
             let open = &solids.open.comp[a];
             valid[a].clear();
             valid[a].resize(u.comp[a].len(), false);
-            u.comp[a].par_iter_mut().zip(valid[a].par_iter_mut()).enumerate().for_each(|(f, (uf, ok))| {
-                let i = [f % dims[0], (f / dims[0]) % dims[1], f / (dims[0] * dims[1])];
-                if open[f] == 0.0 || i[a] == 0 || i[a] == grid.n[a] {
-                    return;
+            // Row by row, so a face's (i, j, k) costs no division.
+            let rows = u.comp[a].par_chunks_mut(dims[0]).zip(valid[a].par_chunks_mut(dims[0]));
+            rows.enumerate().for_each(|(row, (us, oks))| {
+                let (j, k) = (row % dims[1], row / dims[1]);
+                for (i0, (uf, ok)) in us.iter_mut().zip(oks.iter_mut()).enumerate() {
+                    let (f, i) = (row * dims[0] + i0, [i0, j, k]);
+                    if open[f] == 0.0 || i[a] == 0 || i[a] == grid.n[a] {
+                        continue;
+                    }
+                    let r = grid.cell_index(i);
+                    let mut l = i;
+                    l[a] -= 1;
+                    let l = grid.cell_index(l);
+                    let jump = match (x_of(l), x_of(r)) {
+                        (Some(xl), Some(xr)) => xr - xl,
+                        (Some(xl), None) => {
+                            -xl / theta(solids.liquid_fraction(fraction, l), solids.liquid_fraction(fraction, r))
+                        }
+                        (None, Some(xr)) => {
+                            xr / theta(solids.liquid_fraction(fraction, r), solids.liquid_fraction(fraction, l))
+                        }
+                        (None, None) => continue,
+                    };
+                    *uf -= jump;
+                    *ok = true;
                 }
-                let r = grid.cell_index(i);
-                let mut l = i;
-                l[a] -= 1;
-                let l = grid.cell_index(l);
-                let (xl, xr) = (x_of(l), x_of(r));
-                let jump = match (xl, xr) {
-                    (Some(xl), Some(xr)) => xr - xl,
-                    (Some(xl), None) => {
-                        -xl / theta(solids.liquid_fraction(fraction, l), solids.liquid_fraction(fraction, r))
-                    }
-                    (None, Some(xr)) => {
-                        xr / theta(solids.liquid_fraction(fraction, r), solids.liquid_fraction(fraction, l))
-                    }
-                    (None, None) => return,
-                };
-                *uf -= jump;
-                *ok = true;
             });
         }
     }
@@ -410,9 +414,12 @@ impl Poisson {
     ) {
         out.clear();
         out.resize(grid.cells(), 0.0);
-        out.par_iter_mut().enumerate().for_each(|(i, p)| {
-            if !solids.cell_is_open(grid, grid.cell_at(i)) {
-                *p = Real::NAN;
+        let (nx, ny) = (grid.n[0], grid.n[1]);
+        out.par_chunks_mut(nx).enumerate().for_each(|(row, ps)| {
+            for (i, p) in ps.iter_mut().enumerate() {
+                if !solids.cell_is_open(grid, [i, row % ny, row / ny]) {
+                    *p = Real::NAN;
+                }
             }
         });
         let scale = (rest_density * grid.dx / dt) as f64;
