@@ -159,12 +159,12 @@ fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize]
                     continue;
                 }
                 let wyz = weights[1][oy] * weights[2][oz];
-                for ox in 0..2 {
+                for (ox, wx) in weights[0].iter().enumerate() {
                     let c0 = b[0] + ox as isize;
                     if c0 < 0 || c0 >= n[0] {
                         continue;
                     }
-                    let w = weights[0][ox] * wyz;
+                    let w = wx * wyz;
                     let (c0, c1) = (c0 as usize, c1 as usize);
                     if q == 3 {
                         if let Some(s) = &mut slabs[centre][slot] {
