@@ -75,14 +75,19 @@ impl MacGrid {
         let mut base = [0usize; 3];
         let mut t = Vec3::ZERO;
         for a in 0..3 {
-            let hi = (dims[a] - 1) as Real;
-            let x = u[a].clamp(0.0, hi);
-            let b = (crate::floor::floor(x) as usize).min(dims[a] - 2);
-            base[a] = b;
-            t[a] = x - b as Real;
+            (base[a], t[a]) = lower_sample(u[a], dims[a]);
         }
         (base, t)
     }
+}
+
+/// Along one axis of `count` samples at 0, 1, …: the lower sample of the pair around `x` (in sample spacings,
+/// clamped into the span) and the fraction of `x` past it.
+#[inline]
+fn lower_sample(x: Real, count: usize) -> (usize, Real) {
+    let x = x.clamp(0.0, (count - 1) as Real);
+    let b = (crate::floor::floor(x) as usize).min(count - 2);
+    (b, x - b as Real)
 }
 
 /// The sample offset (in cells from the grid origin) of face component `a`.
@@ -108,14 +113,9 @@ impl FaceStencils {
     #[inline]
     pub(crate) fn at(grid: &MacGrid, p: Vec3) -> Self {
         let u = (p - grid.origin) * grid.inv_dx;
-        let lookup = |x: Real, count: usize| {
-            let x = x.clamp(0.0, (count - 1) as Real);
-            let b = (crate::floor::floor(x) as usize).min(count - 2);
-            (b, x - b as Real)
-        };
         Self {
-            on: [0, 1, 2].map(|a| lookup(u[a], grid.n[a] + 1)),
-            half: [0, 1, 2].map(|a| lookup(u[a] - 0.5, grid.n[a])),
+            on: [0, 1, 2].map(|a| lower_sample(u[a], grid.n[a] + 1)),
+            half: [0, 1, 2].map(|a| lower_sample(u[a] - 0.5, grid.n[a])),
         }
     }
 

@@ -99,6 +99,7 @@ type LayerSlabs<'a> = [Option<&'a mut [Real]>; 3];
 /// layer, markers in cell order), so the sums do not depend on the thread count, and nothing is allocated but
 /// the slab views.
 fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, targets: &mut [Target]) {
+    debug_assert!(targets.len() == 1 || targets.len() == 7, "the centre alone, or six face sums and the centre");
     let (layers, plane) = (grid.n[2], grid.n[0] * grid.n[1]);
     let rows: Vec<usize> = targets.iter().map(|t| t.row).collect();
     for phase in 0..3.min(layers) {
