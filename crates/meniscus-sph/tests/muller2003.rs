@@ -17,12 +17,23 @@ fn resting_pool_settles_and_stays_inside() {
     let container = Aabb::new(Vec3::ZERO, Vec3::new(0.3, 0.4, 0.2));
     let pool = Aabb::new(Vec3::ZERO, Vec3::new(0.3, 0.2, 0.2));
     let mut world = World::new(muller_config(0.01, container, vec![pool])).unwrap();
+    let t0 = 2.75;
     let mut escaped = 0;
-    world.run_until(1.5, |s| escaped = escaped.max(s.particles_outside)).unwrap();
+    world.run_until(t0, |s| escaped = escaped.max(s.particles_outside)).unwrap();
+    // The penalty walls kick single particles now and then, and how the pool calms is chaotic: at 1.5 s one
+    // instant's 99th percentile ranged over 0.04–0.13 m/s for ν changed by 1 % (docs/validation.md), at 3 s the
+    // median below over 0.023–0.050. "Settled" is the median of eleven instants over 2.75–3 s.
+    let mut p99s = Vec::new();
+    for k in 0..=10 {
+        world.run_until(t0 + 0.025 * k as f32, |s| escaped = escaped.max(s.particles_outside)).unwrap();
+        p99s.push(percentile_speed(&world, 0.99));
+    }
+    p99s.sort_by(f32::total_cmp);
+    let p99 = p99s[5];
     let stats = world.last_stats();
+    eprintln!("99th-percentile speeds over 2.75–3 s (m/s): {p99s:?}; max {} m/s", stats.max_speed);
     assert_eq!(escaped, 0, "particles left the container");
-    let p99 = percentile_speed(&world, 0.99);
-    assert!(p99 < 0.1, "99th-percentile speed {p99} m/s: the pool has not settled");
+    assert!(p99 < 0.1, "median 99th-percentile speed {p99} m/s over 2.75–3 s: the pool has not settled");
     assert!(stats.max_speed < 0.5, "max speed {} m/s", stats.max_speed);
     // Hydrostatic compression of a 0.2 m pool with k = 1000 m²/s² is ρ₀ g H / k ≈ 0.2 %: allow 1 %.
     assert!(stats.avg_density_error < 0.01, "average compression {}", stats.avg_density_error);

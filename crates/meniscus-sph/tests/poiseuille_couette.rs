@@ -238,9 +238,7 @@ fn couette_dfsph() {
 
 #[test]
 fn poiseuille_muller2003() {
-    // Measured 2.80 % steady against the 2 % target: the first layer slips (6 % above u(y) there) and the
-    // viscosity kernel's Laplacian gives 0.98 ν on the lattice.
-    check(run(Flow::Poiseuille, Method::Muller2003), [0.05, 0.05, 0.05, 0.05, 0.03]);
+    check(run(Flow::Poiseuille, Method::Muller2003), TARGET);
 }
 
 #[test]

@@ -4,7 +4,10 @@
 //! - density by the poly6 sum, eq. (3) with the kernel of eq. (20);
 //! - pressure from the ideal-gas-like state equation p = k (ρ − ρ₀), eq. (12);
 //! - the symmetrised pressure force fᵢ = −Σⱼ mⱼ (pᵢ + pⱼ)/(2ρⱼ) ∇W_spiky, eq. (10);
-//! - viscosity fᵢ = μ Σⱼ mⱼ (vⱼ − vᵢ)/ρⱼ ∇²W_visc, eq. (14), with μ = ρ₀ ν;
+//! - viscosity fᵢ = μ Σⱼ mⱼ (vⱼ − vᵢ)/ρⱼ ∇²W_visc, eq. (14), with μ = ρ₀ ν / s: on the rest lattice the sum
+//!   gives s = 0.979 of ∂²u/∂y² for a shear curvature ([`lattice_shear_response`]), and dividing by it (as the
+//!   particle mass is calibrated to the lattice's poly6 sum) makes the lattice diffuse momentum at the fluid's ν;
+//!   the solids' friction (the same operator with ν_b) is scaled alike;
 //! - gravity and penalty walls; accelerations aᵢ = fᵢ/ρᵢ (eq. 8), integrated with symplectic Euler.
 //!
 //! The container has only the paper's penalty walls. Static and kinematic `[[solids]]` are boundary particles
@@ -35,6 +38,8 @@ pub(crate) struct Muller2003 {
     viscosity: ViscosityKernel,
     /// `Σⱼ ∇²W_visc` over a full lattice (1/m⁵), for the viscous time-step bound.
     lattice_laplacian: Real,
+    /// 1 / [`lattice_shear_response`]: ν and ν_b are multiplied by it (dimensionless).
+    viscosity_scale: Real,
     /// Boundary particles of the static and kinematic `[[solids]]`.
     solids: MullerSolids,
     /// Simulated time (s), for the kinematic motions.
@@ -48,7 +53,18 @@ impl Muller2003 {
         let (poly6, spiky) = (Poly6::new(h), Spiky::new(h));
         let viscosity = ViscosityKernel::new(h);
         let lattice_laplacian = lattice_sum(particle_radius, h, |r2| viscosity.laplacian(r2.sqrt()));
-        Self { params, h, poly6, spiky, viscosity, lattice_laplacian, solids: MullerSolids::empty(), time: 0.0 }
+        let viscosity_scale = 1.0 / lattice_shear_response(particle_radius, h, &poly6, &viscosity);
+        Self {
+            params,
+            h,
+            poly6,
+            spiky,
+            viscosity,
+            lattice_laplacian,
+            viscosity_scale,
+            solids: MullerSolids::empty(),
+            time: 0.0,
+        }
     }
 
     /// Adds the boundary particles of the `[[solids]]` (built at t = 0 for this solver's support radius).
@@ -60,7 +76,7 @@ impl Muller2003 {
     /// The boundary terms' kernels and coefficients; the contact uses the container walls' spring and damping.
     fn boundary_kernels(&self, env: &Environment) -> BoundaryKernels {
         BoundaryKernels {
-            nu_b: self.params.boundary_viscosity,
+            nu_b: self.params.boundary_viscosity * self.viscosity_scale,
             contact_distance: 2.0 * env.particle_radius,
             contact_stiffness: self.params.wall_stiffness,
             contact_damping: self.params.wall_damping,
@@ -121,7 +137,7 @@ impl Muller2003 {
     /// accelerations ([`solids::boundary_acceleration`]).
     fn compute_accelerations(&self, particles: &mut FluidParticles, neighbors: &FluidNeighbors, env: &Environment) {
         let mass = particles.mass;
-        let mu = env.fluid.rest_density * env.fluid.viscosity;
+        let mu = env.fluid.rest_density * env.fluid.viscosity * self.viscosity_scale;
         let walls = self.walls(env);
         let (solids, kernels) = (&self.solids, self.boundary_kernels(env));
         let has_solids = !solids.is_empty();
@@ -169,7 +185,8 @@ impl Muller2003 {
         if self.params.wall_stiffness > 0.0 {
             dt = dt.min(lambda / self.params.wall_stiffness.sqrt());
         }
-        let nu = if self.solids.is_empty() { 0.0 } else { self.params.boundary_viscosity }.max(env.fluid.viscosity);
+        let nu = if self.solids.is_empty() { 0.0 } else { self.params.boundary_viscosity }.max(env.fluid.viscosity)
+            * self.viscosity_scale;
         if nu > 0.0 {
             let volume = particles.mass / env.fluid.rest_density;
             dt = dt.min(0.5 / (nu * volume * self.lattice_laplacian));
@@ -254,6 +271,30 @@ impl Solver for Muller2003 {
     }
 }
 
+/// Eq. (14)'s sum Σⱼ Vⱼ (uⱼ − uᵢ) ∇²W_visc(|xᵢⱼ|) with Vⱼ = 1/Σₖ W_poly6 over the lattice (self included), for
+/// u = y²/2 at the centre of a full cubic lattice of spacing 2 · `particle_radius` (m): the ratio of the discrete
+/// to the exact ∂²u/∂y² = 1 (dimensionless; 0.979 at h = 4r).
+pub(crate) fn lattice_shear_response(
+    particle_radius: Real,
+    h: Real,
+    poly6: &Poly6,
+    viscosity: &ViscosityKernel,
+) -> Real {
+    let volume = 1.0 / lattice_sum(particle_radius, h, |r2| poly6.w_r2(r2));
+    let d = 2.0 * particle_radius;
+    let n = (h / d).ceil() as i32;
+    let mut sum = 0.0;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let o = Vec3::new(i as Real, j as Real, k as Real) * d;
+                sum += volume * 0.5 * o.y * o.y * viscosity.laplacian(o.length());
+            }
+        }
+    }
+    sum
+}
+
 /// `Σ w(|o|²)` over the offsets `o` of a cubic lattice of spacing `2 · particle_radius` with `|o| < h`,
 /// the centre included.
 pub(crate) fn lattice_sum(particle_radius: Real, h: Real, w: impl Fn(Real) -> Real) -> Real {
@@ -269,4 +310,23 @@ pub(crate) fn lattice_sum(particle_radius: Real, h: Real, w: impl Fn(Real) -> Re
         }
     }
     sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lattice sum approaches the continuum's ∂²u/∂y² = 1 as the support spans more spacings; at the
+    /// default h = 4r it falls 2 % short, the deficit the solver's viscosity scale removes.
+    #[test]
+    fn the_lattice_shear_response_tends_to_the_continuum() {
+        let r = 0.01;
+        let response = |factor: Real| {
+            let h = factor * r;
+            lattice_shear_response(r, h, &Poly6::new(h), &ViscosityKernel::new(h))
+        };
+        let default = response(4.0);
+        assert!((default - 0.9786).abs() < 1e-3, "{default}");
+        assert!((response(12.0) - 1.0).abs() < 2e-3, "{}", response(12.0));
+    }
 }
