@@ -1,5 +1,5 @@
 //! The grid solver (FLIP and APIC) in a resting tank: the markers' pressure against ρ₀ g d, the fluid at rest,
-//! the liquid volume kept. Water 0.2 m deep in a 0.3 × 0.4 × 0.1 m tank, 1 cm cells (r = 5 mm), 3 s.
+//! the liquid volume kept. Water 0.2 m deep in a 0.3 × 0.4 × 0.1 m tank, 1 cm cells (r = 5 mm), 3 s (FLIP 4 s).
 
 mod common;
 
@@ -30,7 +30,8 @@ fn mean_pressure(world: &World, y: Real) -> Real {
 
 #[test]
 fn resting_tank_reads_hydrostatic_pressure_and_stays_at_rest() {
-    // Largest speed after 3 s (m/s), measured when set (docs/validation.md; the target is 1e-3).
+    // Largest speed after 3 s (m/s), measured when set (docs/validation.md; the target is 1e-3, which
+    // FLIP meets once settled, below).
     for (transfer, speed_bound) in [(FlipTransfer::Flip, 1.5e-3), (FlipTransfer::Apic, 5.0e-3)] {
         let mut world = World::new(tank(transfer, 0.005)).unwrap();
         world.step().unwrap();
@@ -59,6 +60,14 @@ fn resting_tank_reads_hydrostatic_pressure_and_stays_at_rest() {
             // Two cells below the surface the interpolation reaches into the air's zero pressure.
             let bound = if depth < 0.05 { 0.025 } else { 0.01 };
             assert!(error.abs() < bound, "{transfer:?}: depth {depth}: {measured} Pa against {expected} Pa");
+        }
+        if transfer == FlipTransfer::Flip {
+            // FLIP's surface waves decay (fastest marker 1.4e-2 m/s at 0.5 s, 1.8e-3 at 2 s, 5.4e-4 at 3.5 s,
+            // 2.1e-4 at 6 s: `--example flip_tank_motion`); APIC's do not (2.9–5.1e-3 m/s from 2 to 6 s).
+            world.run_until(4.0, |_| {}).unwrap();
+            let vmax = world.particles().velocities.iter().map(|v| v.length()).fold(0.0, Real::max);
+            println!("{transfer:?}: max speed {vmax:.2e} m/s after 4 s");
+            assert!(vmax < 1.0e-3, "{transfer:?}: max speed {vmax} m/s after 4 s: the tank has not settled");
         }
     }
 }
