@@ -124,8 +124,11 @@ pub(crate) struct Dfsph {
     fuse_non_pressure: bool,
     /// What the probes read, when asked for (see [`Solver::track_static_solid_impulses`]).
     tracking: Option<tracking::Tracking>,
-    /// 1 / [`super::nonpressure::lattice_shear_response`]: ν and ν_b are multiplied by it (dimensionless).
+    /// 1 / [`super::nonpressure::lattice_shear_response`]: ν_b, and ν in the implicit solve (whose operator has
+    /// the Monaghan form), are multiplied by it (dimensionless).
     viscosity_scale: Real,
+    /// 1 / [`super::nonpressure::lattice_laplacian_response`]: the explicit fluid ν is multiplied by it.
+    fluid_viscosity_scale: Real,
     /// Akinci 2013 surface tension and adhesion, made at the first step with a non-zero σ.
     surface_tension: Option<SurfaceTension>,
     /// The implicit viscosity of Weiler et al. 2018 (used with [`ViscositySolver::Implicit`]).
@@ -162,6 +165,11 @@ impl Dfsph {
             tracking: None,
             viscosity_scale: 1.0
                 / super::nonpressure::lattice_shear_response(&CubicSpline::new(4.0 * particle_radius), particle_radius),
+            fluid_viscosity_scale: 1.0
+                / super::nonpressure::lattice_laplacian_response(
+                    &CubicSpline::new(4.0 * particle_radius),
+                    particle_radius,
+                ),
             surface_tension: None,
             implicit_viscosity: ImplicitViscosity::default(),
         }
@@ -414,7 +422,7 @@ impl Solver for Dfsph {
         // The lattice-calibrated ν and ν_b (m²/s); the implicit solve takes them after the time step is known.
         let nu = (env.fluid.viscosity * self.viscosity_scale, self.params.boundary_viscosity * self.viscosity_scale);
         let explicit_nu = match self.params.viscosity_solver {
-            ViscositySolver::Explicit => nu,
+            ViscositySolver::Explicit => (env.fluid.viscosity * self.fluid_viscosity_scale, nu.1),
             ViscositySolver::Implicit { .. } => (0.0, 0.0),
         };
         let non_pressure = NonPressure {

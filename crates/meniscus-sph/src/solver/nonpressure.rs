@@ -1,16 +1,20 @@
 //! Non-pressure accelerations for the implicit solvers: gravity, viscosity and the XSPH filter.
 //!
-//! - Viscosity: the SPH Laplacian of Monaghan 2005 / Morris et al. 1997 as written in Koschier et al. 2019
-//!   ("SPH Techniques for the Physics Based Simulation of Fluids and Solids", Section 5.1):
-//!   `aᵢ += 2(d + 2) ν Σⱼ (mⱼ/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) ∇Wᵢⱼ` with d = 3 and ν the KINEMATIC viscosity
-//!   (m²/s) — the same parameter as SPlisHSPlasH's "Standard" viscosity. Against boundary particles the same
-//!   form with ψᵦ/ρᵢ as the weight gives wall friction (coefficient `boundary_viscosity`; ν_b = ν is the no-slip
-//!   wall), with the boundary velocities of Morris et al. 1997 (vᵢ − vᵦ = β (vᵢ − v_wall), `boundary::morris`).
-//!   The constant 2(d + 2) makes the sum exact for the integral over a continuum; on the solver's own rest lattice
-//!   (spacing 2r, h = 4r: two spacings) the discrete sum gives only 0.698 of ∂²u/∂y² for a shear curvature
-//!   u = (y²/2, 0, 0). [`lattice_shear_response`] computes that sum once per world and the solver divides ν (and
-//!   ν_b, the same operator) by it, as the particle mass is calibrated to the lattice's kernel sum, so that the
-//!   rest lattice diffuses momentum at the fluid's ν.
+//! - Viscosity between fluid particles: the SPH Laplacian of Morris, Fox & Zhu 1997 (eq. 10, after Brookshaw
+//!   1985), per velocity component, `aᵢ += 2ν Σⱼ (mⱼ/ρⱼ) (xᵢⱼ·∇Wᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) vᵢⱼ` with ν the KINEMATIC
+//!   viscosity (m²/s). It uses only the second moments of the neighbourhood, so on the cubic rest lattice its
+//!   response to a shear curvature is the same for every orientation of the shear (0.9916 of ∂²u/∂y² at h = 4r,
+//!   [`lattice_laplacian_response`]; the solver divides ν by it, as the particle mass is calibrated to the
+//!   lattice's kernel sum). The form of Monaghan 2005 written in Koschier et al. 2019 (Section 5.1, SPlisHSPlasH's
+//!   "Standard" viscosity), `2(d + 2) ν Σⱼ (mⱼ/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) ∇Wᵢⱼ`, involves fourth moments,
+//!   which a cubic lattice does not hold isotropic: 0.698 for a shear along the lattice axes, 1.432 along the face
+//!   diagonals, 0.992 averaged over orientations (`docs/validation.md`, Taylor–Green vortex). Calibrated on the
+//!   axes, it gave the Taylor–Green vortex twice its viscous decay.
+//! - Wall friction against boundary particles keeps the Monaghan form with ψᵦ/ρᵢ as the weight (coefficient
+//!   `boundary_viscosity`; ν_b = ν is the no-slip wall), with the boundary velocities of Morris et al. 1997
+//!   (vᵢ − vᵦ = β (vᵢ − v_wall), `boundary::morris`): a wall's boundary particles lie on a lattice aligned with
+//!   the wall, so the shear it resists is always the one along its lattice's axes, and ν_b is divided by that
+//!   response, [`lattice_shear_response`] (0.698).
 //! - XSPH (Monaghan 1989): `aᵢ += (c/Δt) Σⱼ (mⱼ/ρⱼ)(vⱼ − vᵢ) Wᵢⱼ`, so one step of length Δt moves each
 //!   velocity the fraction c of the way towards its neighbourhood average.
 
@@ -26,9 +30,33 @@ use crate::{Real, Vec3};
 use rayon::prelude::*;
 use wide::f32x4;
 
-/// The viscosity sum of the module doc, 10 Σⱼ Vⱼ (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + ε h²) ∂ₓW(xᵢⱼ) with Vⱼ = 1/Σₖ W over the
-/// lattice (self included), for v = (y²/2, 0, 0) at the centre of a full cubic lattice of spacing
-/// 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 (dimensionless).
+/// The fluid viscosity sum of the module doc, 2 Σⱼ Vⱼ (xᵢⱼ·∇Wᵢⱼ)/(|xᵢⱼ|² + ε h²) vᵢⱼ,ₓ with Vⱼ = 1/Σₖ W over
+/// the lattice (self included), for v = (y²/2, 0, 0) at the centre of a full cubic lattice of spacing
+/// 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 (dimensionless; the same for
+/// a shear of any orientation).
+pub fn lattice_laplacian_response(kernel: &CubicSpline, particle_radius: Real) -> Real {
+    let (h, d) = (kernel.support(), 2.0 * particle_radius);
+    let n = (h / d).ceil() as i32;
+    let offsets = (-n..=n).flat_map(|i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| (i, j, k))));
+    let lattice: Vec<Vec3> = offsets.map(|(i, j, k)| Vec3::new(i as Real, j as Real, k as Real) * d).collect();
+    let volume = 1.0 / lattice.iter().map(|o| kernel.w(o.length())).sum::<Real>();
+    let eps = FRICTION_EPS * h * h;
+    let sum: Real = lattice
+        .iter()
+        .filter(|o| o.length_squared() > 0.0)
+        .map(|&o| {
+            // xᵢⱼ = −o and vᵢ − vⱼ = (−o_y²/2, 0, 0) at the centre i.
+            let v_ij = -0.5 * o.y * o.y;
+            volume * (-o).dot(kernel.grad(-o)) / (o.length_squared() + eps) * v_ij
+        })
+        .sum();
+    2.0 * sum
+}
+
+/// The boundary friction's sum (the Monaghan form of the module doc), 10 Σⱼ Vⱼ (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + ε h²) ∂ₓW(xᵢⱼ)
+/// with Vⱼ = 1/Σₖ W over the lattice (self included), for v = (y²/2, 0, 0) at the centre of a full cubic lattice
+/// of spacing 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 for a shear along
+/// the lattice's axes (dimensionless).
 pub fn lattice_shear_response(kernel: &CubicSpline, particle_radius: Real) -> Real {
     let (h, d) = (kernel.support(), 2.0 * particle_radius);
     let n = (h / d).ceil() as i32;
@@ -75,7 +103,7 @@ impl NonPressure {
         let xsph = if self.dt > 0.0 { self.xsph / self.dt } else { 0.0 };
         Some(NonPressureTerms {
             gravity: self.gravity,
-            visc: 10.0 * self.viscosity,
+            visc: 2.0 * self.viscosity,
             bvisc: 10.0 * self.boundary_viscosity,
             xsph_mass: xsph * mass,
             eps: FRICTION_EPS * h * h,
@@ -131,7 +159,7 @@ impl NonPressure {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct NonPressureTerms {
     gravity: Vec3,
-    /// 2(d + 2) ν (m²/s).
+    /// 2ν (m²/s), the fluid pairs' coefficient (Morris et al. 1997).
     visc: Real,
     /// 2(d + 2) ν_boundary (m²/s).
     bvisc: Real,
@@ -146,7 +174,7 @@ pub(crate) struct NonPressureTerms {
 impl NonPressureTerms {
     /// Adds one block's fluid pairs to `acc`, given `xv_ij` = the lanes of (xᵢ − xⱼ, vᵢ − vⱼ) and `rho_j` those of
     /// ρⱼ (kg/m³):
-    /// Σⱼ 10ν (vᵢⱼ·xᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) m∇Wᵢⱼ − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
+    /// Σⱼ 2ν (xᵢⱼ·m∇Wᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) vᵢⱼ − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
     #[inline]
     pub(crate) fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho_j: f32x4) {
         let [xij, vij] = xv_ij;
@@ -156,11 +184,10 @@ impl NonPressureTerms {
         };
         let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
         if self.visc > 0.0 {
-            // Koschier et al. 2019 Sec. 5.1 (2(d+2) = 10), with m folded into the gradient; one division.
-            let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
-            let s = dot * self.visc / (rho_j * (r2 + self.eps));
-            for (a, g) in acc.iter_mut().zip(b.grad) {
-                *a += s * g;
+            // Morris et al. 1997 eq. 10, with m folded into the gradient; one division.
+            let s = b.dot(xij) * self.visc / (rho_j * (r2 + self.eps));
+            for (a, v) in acc.iter_mut().zip(vij) {
+                *a += s * v;
             }
         }
         if self.xsph_mass > 0.0 {
@@ -211,6 +238,39 @@ impl NonPressureTerms {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The fluid form's response to a shear curvature along an axis (exactly [`lattice_laplacian_response`])
+    /// and along a face diagonal, against the boundary form's (computed independently with a Python loop over the
+    /// same lattice: 0.9916 and 0.9916; 0.6981 and 1.4317).
+    #[test]
+    fn the_fluid_viscosity_is_isotropic_on_the_lattice_and_the_monaghan_form_is_not() {
+        let r = 0.01;
+        let kernel = CubicSpline::new(4.0 * r);
+        let (h, d) = (kernel.support(), 2.0 * r);
+        let lattice: Vec<Vec3> = (-2..=2)
+            .flat_map(|i| (-2..=2).flat_map(move |j| (-2..=2).map(move |k| Vec3::new(i as Real, j as Real, k as Real))))
+            .map(|o| o * d)
+            .collect();
+        let volume = 1.0 / lattice.iter().map(|o| kernel.w(o.length())).sum::<Real>();
+        let eps = FRICTION_EPS * h * h;
+        // v = e (g·x)²/2 for a flow direction e and a gradient direction g; the response is e · (discrete ∇²v).
+        let responses = |e: Vec3, g: Vec3| {
+            let (mut morris, mut monaghan) = (0.0, 0.0);
+            for &o in lattice.iter().filter(|o| o.length_squared() > 0.0) {
+                let (x_ij, v_ij) = (-o, -e * 0.5 * g.dot(o).powi(2));
+                let grad = kernel.grad(x_ij);
+                morris += 2.0 * volume * x_ij.dot(grad) / (o.length_squared() + eps) * v_ij.dot(e);
+                monaghan += 10.0 * volume * v_ij.dot(x_ij) / (o.length_squared() + eps) * grad.dot(e);
+            }
+            (morris, monaghan)
+        };
+        let axis = responses(Vec3::X, Vec3::Y);
+        let diagonal = responses(Vec3::new(1.0, 1.0, 0.0).normalize(), Vec3::new(1.0, -1.0, 0.0).normalize());
+        assert!((axis.0 - lattice_laplacian_response(&kernel, r)).abs() < 1e-5, "{axis:?}");
+        assert!((axis.0 - 0.9916).abs() < 1e-3 && (diagonal.0 - 0.9916).abs() < 1e-3, "{axis:?} {diagonal:?}");
+        assert!((axis.1 - lattice_shear_response(&kernel, r)).abs() < 1e-5, "{axis:?}");
+        assert!((axis.1 - 0.6981).abs() < 1e-3 && (diagonal.1 - 1.4317).abs() < 1e-3, "{axis:?} {diagonal:?}");
+    }
 
     #[test]
     fn the_lattice_shear_response_is_the_discrete_sum() {
