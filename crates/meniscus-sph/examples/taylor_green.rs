@@ -73,7 +73,7 @@ fn reference() -> Vec<[f64; 3]> {
     let path = std::path::Path::new(&dir).join("analytic_taylor_green_2d_Re100_decay.csv");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let parse = |l: &str| -> Vec<f64> { l.split(',').map(|s| s.parse().unwrap()).collect() };
-    text.lines().skip(1).filter(|l| !l.trim().is_empty()).map(|l| parse(l)).map(|v| [v[0], v[1], v[2]]).collect()
+    text.lines().skip(1).filter(|l| !l.trim().is_empty()).map(parse).map(|v| [v[0], v[1], v[2]]).collect()
 }
 
 fn main() {
