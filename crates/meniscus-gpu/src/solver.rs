@@ -43,10 +43,8 @@ pub struct GpuDfsph {
     particle_radius: Real,
     mass: Real,
     lattice_sum: Real,
-    /// 1 / the lattice's shear response ([`meniscus_sph::backend::lattice_shear_response`]), for ν_b.
+    /// 1 / the lattice's shear response ([`meniscus_sph::backend::lattice_shear_response`]).
     viscosity_scale: Real,
-    /// 1 / the fluid Laplacian's lattice response ([`meniscus_sph::backend::lattice_laplacian_response`]), for ν.
-    fluid_viscosity_scale: Real,
     /// Workgroups (x, y) of the particle passes and of the per-cell pass.
     groups: (u32, u32),
     cell_groups: (u32, u32),
@@ -97,7 +95,6 @@ impl GpuDfsph {
         let buffers = DeviceBuffers::new(&gpu, &pipelines, sizes);
         let kernel = meniscus_sph::kernels::CubicSpline::new(h);
         let viscosity_scale = 1.0 / meniscus_sph::backend::lattice_shear_response(&kernel, r);
-        let fluid_viscosity_scale = 1.0 / meniscus_sph::backend::lattice_laplacian_response(&kernel, r);
         let pi = std::f32::consts::PI;
         let params = Params {
             origin_inv_cell: grid.origin.extend(grid.inv_cell).to_array(),
@@ -122,7 +119,6 @@ impl GpuDfsph {
             mass: particles.mass,
             lattice_sum,
             viscosity_scale,
-            fluid_viscosity_scale,
             groups,
             cell_groups,
             last_dt: 0.0,
@@ -271,7 +267,7 @@ impl GpuDfsph {
         }
         let xsph = if self.last_dt > 0.0 { self.dfsph.xsph / self.last_dt } else { 0.0 };
         self.params.fluid = [self.mass, rho0, self.last_dt, self.last_dt];
-        self.params.viscous[0] = 2.0 * env.fluid.viscosity * self.fluid_viscosity_scale;
+        self.params.viscous[0] = 10.0 * env.fluid.viscosity * self.viscosity_scale;
         self.params.viscous[1] = 10.0 * self.dfsph.boundary_viscosity * self.viscosity_scale;
         self.params.viscous[2] = xsph * self.mass;
         self.params.gravity = env.gravity.extend(0.0).to_array();

@@ -7,7 +7,8 @@ use meniscus_sph::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::DiffuseParams;
 use meniscus_sph::{
     Aabb, BoundaryModel, ComputeDevice, ConfigError, DfsphParams, FlipParams, FlipPreconditioner, FlipTransfer,
-    FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscositySolver, WorldConfig,
+    FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscosityForm, ViscositySolver,
+    WorldConfig,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -288,6 +289,15 @@ struct DfsphSection {
     viscosity: Option<ViscosityMethod>,
     viscosity_tolerance: Option<Real>,
     viscosity_max_iterations: Option<u32>,
+    viscosity_form: Option<FormKey>,
+}
+
+/// The explicit viscosity's SPH Laplacian between fluid particles.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum FormKey {
+    Monaghan,
+    Morris,
 }
 
 /// How DFSPH integrates the viscosity: explicitly, or implicitly (Weiler et al. 2018).
@@ -343,7 +353,21 @@ impl DfsphSection {
             boundary_viscosity: bvisc,
             boundary: d.boundary,
             viscosity_solver: self.viscosity_solver()?,
+            viscosity_form: self.viscosity_form()?,
         })
+    }
+
+    fn viscosity_form(&self) -> Result<ViscosityForm, KeyedError> {
+        match (self.viscosity_form, self.viscosity) {
+            (Some(FormKey::Morris), Some(ViscosityMethod::Implicit)) => Err((
+                "solver.dfsph.viscosity_form".into(),
+                "solver.dfsph.viscosity_form = \"morris\" is for the explicit viscosity; the implicit solver uses the \
+                 Monaghan form: remove one of the two"
+                    .into(),
+            )),
+            (Some(FormKey::Morris), _) => Ok(ViscosityForm::Morris),
+            _ => Ok(ViscosityForm::Monaghan),
+        }
     }
 
     fn viscosity_solver(&self) -> Result<ViscositySolver, KeyedError> {

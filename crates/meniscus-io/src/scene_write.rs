@@ -356,6 +356,9 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
                 let _ = writeln!(t, "viscosity = \"implicit\"\nviscosity_tolerance = {}", num(tolerance));
                 let _ = writeln!(t, "viscosity_max_iterations = {max_iterations}");
             }
+            if p.viscosity_form == meniscus_sph::ViscosityForm::Morris {
+                let _ = writeln!(t, "viscosity_form = \"morris\"");
+            }
         }
         SolverConfig::Flip(p) => {
             let method = solver.method();

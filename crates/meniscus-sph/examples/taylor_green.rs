@@ -4,10 +4,12 @@
 //! (z three supports thick, w = 0). Prints the amplitude A = Σ uᵢ·ũ(xᵢ) / Σ |ũ(xᵢ)|² (the projection on the
 //! vortex's shape) and the kinetic energy against e^{bt} and e^{2bt}, and the first step's decay rate against b.
 //!
-//! `cargo run --release -p meniscus-sph --example taylor_green -- [dfsph|muller2003] [particles across = 25] [ν]`
+//! `cargo run --release -p meniscus-sph --example taylor_green -- [dfsph|morris|muller2003] [across = 25] [ν]`
+//! (`morris`: DFSPH with `viscosity_form = "morris"`)
 
 use meniscus_sph::{
-    Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, World, WorldConfig,
+    Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscosityForm,
+    World, WorldConfig,
 };
 use std::f64::consts::PI;
 
@@ -19,10 +21,11 @@ fn shape(x: Vec3) -> Vec3 {
     Vec3::new((-cx * sy) as Real, (sx * cy) as Real, 0.0)
 }
 
-fn config(across: usize, muller: bool, nu: Real) -> WorldConfig {
+fn config(across: usize, solver: &str, nu: Real) -> WorldConfig {
     let r = 0.5 / across as Real;
     let extent = Vec3::new(1.0, 1.0, 12.0 * r);
-    let solver = if muller {
+    let form = if solver == "morris" { ViscosityForm::Morris } else { ViscosityForm::Monaghan };
+    let solver = if solver == "muller2003" {
         // Sound speed √k = 20 m/s, 20 × the flow's speed.
         SolverConfig::Muller2003(Muller2003Params {
             stiffness: 400.0,
@@ -30,7 +33,7 @@ fn config(across: usize, muller: bool, nu: Real) -> WorldConfig {
             ..Muller2003Params::default()
         })
     } else {
-        SolverConfig::Dfsph(DfsphParams::default())
+        SolverConfig::Dfsph(DfsphParams { viscosity_form: form, ..DfsphParams::default() })
     };
     // Explicit viscosity is stable for Δt ≲ 0.1 (2r)²/ν; a quarter of that.
     let max_dt = if nu > 0.0 { (0.025 * (2.0 * r) * (2.0 * r) / nu).min(0.004) } else { 0.004 };
@@ -78,10 +81,10 @@ fn reference() -> Vec<[f64; 3]> {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let muller = args.get(1).is_some_and(|s| s == "muller2003");
+    let solver = args.get(1).map_or("dfsph", String::as_str);
     let across: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(25);
     let nu: Real = args.get(3).and_then(|s| s.parse().ok()).unwrap_or((1.0 / RE) as Real);
-    let mut world = World::new(config(across, muller, nu)).expect("valid box");
+    let mut world = World::new(config(across, solver, nu)).expect("valid box");
     let positions = world.particles().positions.clone();
     for (x, v) in positions.iter().zip(world.particles_mut().velocities.iter_mut()) {
         *v = shape(*x);

@@ -177,6 +177,23 @@ pub struct DfsphParams {
     pub boundary: BoundaryModel,
     /// How the viscosity (the fluid's kinematic ν and `boundary_viscosity`) is integrated.
     pub viscosity_solver: ViscositySolver,
+    /// The explicit viscosity's SPH Laplacian between fluid particles.
+    pub viscosity_form: ViscosityForm,
+}
+
+/// The SPH Laplacian of the explicit viscosity between fluid particles (`solver::nonpressure`; docs/validation.md,
+/// Taylor–Green vortex). The wall friction and the implicit solver keep the Monaghan form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ViscosityForm {
+    /// Monaghan 2005 as in Koschier et al. 2019 (SPlisHSPlasH's "Standard"): central pair forces, so angular
+    /// momentum is conserved; ν calibrated on a shear along the lattice's axes, so a shear along its diagonals
+    /// diffuses at up to 2.05 ν on the rest lattice.
+    #[default]
+    Monaghan,
+    /// Morris, Fox & Zhu 1997 eq. 10: the same response for a shear of any orientation (0.9916 on the lattice,
+    /// calibrated to 1); the pair force lies along vᵢ − vⱼ, so angular momentum is conserved only where the
+    /// neighbourhood is symmetric.
+    Morris,
 }
 
 /// How DFSPH integrates the viscosity (kinematic ν, m²/s, both ways; the same SPH Laplacian and lattice
@@ -244,6 +261,7 @@ impl Default for DfsphParams {
             boundary_viscosity: 0.0,
             boundary: BoundaryModel::Particles,
             viscosity_solver: ViscositySolver::Explicit,
+            viscosity_form: ViscosityForm::Monaghan,
         }
     }
 }

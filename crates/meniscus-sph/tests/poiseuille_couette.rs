@@ -16,7 +16,7 @@ use common::{Series, plot, validation_dir};
 use meniscus_sph::Motion;
 use meniscus_sph::{
     Aabb, DfsphParams, FluidProperties, Muller2003Params, Real, Solid, SolidMotion, SolverConfig, TimeStepParams, Vec3,
-    World, WorldConfig,
+    ViscosityForm, World, WorldConfig,
 };
 use plotters::style::RGBColor;
 
@@ -42,6 +42,8 @@ enum Flow {
 #[derive(Clone, Copy, PartialEq)]
 enum Method {
     Dfsph,
+    /// DFSPH with the Morris et al. 1997 form of the fluid viscosity (`ViscosityForm::Morris`).
+    DfsphMorris,
     Muller2003,
 }
 
@@ -72,6 +74,11 @@ fn config(flow: Flow, method: Method) -> WorldConfig {
     };
     let solver = match method {
         Method::Dfsph => SolverConfig::Dfsph(DfsphParams { boundary_viscosity: NU, ..DfsphParams::default() }),
+        Method::DfsphMorris => SolverConfig::Dfsph(DfsphParams {
+            boundary_viscosity: NU,
+            viscosity_form: ViscosityForm::Morris,
+            ..DfsphParams::default()
+        }),
         // Sound speed √k = 0.01 m/s, 400 × the largest flow speed: density variations ~ Ma² stay negligible.
         Method::Muller2003 => SolverConfig::Muller2003(Muller2003Params {
             stiffness: 1.0e-4,
@@ -167,7 +174,8 @@ fn run(flow: Flow, method: Method) -> [f64; 5] {
         errors[col] = l2_error(&measured, &ys, &us, col);
         profiles.push((t, measured));
     }
-    let (flow_name, solver) = (names(flow), world.solver_name());
+    let solver = if matches!(method, Method::DfsphMorris) { "dfsph_morris" } else { world.solver_name() };
+    let flow_name = names(flow);
     eprintln!(
         "{flow_name} {solver}: {} particles, L2 errors at t = {TIMES:?} s and steady: {:.4?} ({:.1} s)",
         world.particle_count(),
@@ -234,6 +242,16 @@ fn poiseuille_dfsph() {
 #[test]
 fn couette_dfsph() {
     check(run(Flow::Couette, Method::Dfsph), TARGET);
+}
+
+#[test]
+fn poiseuille_dfsph_morris_form() {
+    check(run(Flow::Poiseuille, Method::DfsphMorris), TARGET);
+}
+
+#[test]
+fn couette_dfsph_morris_form() {
+    check(run(Flow::Couette, Method::DfsphMorris), TARGET);
 }
 
 #[test]

@@ -12,7 +12,7 @@ struct Params {
     kernel: vec4f,
     // Particle mass (kg), rest density ρ₀ (kg/m³), this step's Δt and the previous step's (s).
     fluid: vec4f,
-    // 2ν (m²/s, the fluid pairs' Morris form), 2(d+2) ν_boundary (m²/s), XSPH c·m/Δt_prev (kg/s), ε h² (m²).
+    // 2(d+2) ν (m²/s), 2(d+2) ν_boundary (m²/s), XSPH c·m/Δt_prev (kg/s), ε h² (m²).
     viscous: vec4f,
     // Gravity (m/s²).
     gravity: vec4f,

@@ -330,8 +330,7 @@ fn morris_beta(xa: vec3f, xb: vec3f, frame: vec4f) -> f32 {
     return 1.0 + db / da;
 }
 
-// Step 3: gravity, viscosity (Morris et al. 1997 eq. 10 between fluid particles, the Monaghan form of Koschier et
-// al. 2019 Sec. 5.1 against the walls), XSPH and the walls' friction; reduces the CFL
+// Step 3: gravity, viscosity (Koschier et al. 2019 Sec. 5.1), XSPH and the walls' friction; reduces the CFL
 // speed² |vᵢ + Δt_prev aᵢ|² (max, in y).
 @compute @workgroup_size(128)
 fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
@@ -358,7 +357,7 @@ fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
                 let len = sqrt(r2);
                 let vij = vi - vel[j].xyz;
                 let rho_j = dens[j].x;
-                a += (dot(d, m * kernel_grad(d, len)) * visc / (rho_j * (r2 + eps))) * vij;
+                a += (dot(vij, d) * visc / (rho_j * (r2 + eps))) * (m * kernel_grad(d, len));
                 a -= (kernel_w(len * p.kernel.y) * xsph / rho_j) * vij;
             }
         }

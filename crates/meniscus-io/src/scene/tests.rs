@@ -175,6 +175,25 @@ fn the_viscosity_method_is_read_checked_and_written_back() {
     assert!(e.contains("viscosity") && e.contains("implicit"), "{e}");
 }
 
+#[test]
+fn the_viscosity_form_is_read_checked_and_written_back() {
+    let dfsph = |extra: &str| GOOD.to_string() + &format!("[solver]\nmethod = \"dfsph\"\n[solver.dfsph]\n{extra}\n");
+    let form_of = |text: &str| match parse_scene(text, "good.toml", "good", None).unwrap().world.solver {
+        SolverConfig::Dfsph(p) => p.viscosity_form,
+        other => panic!("expected DFSPH, got {other:?}"),
+    };
+    assert_eq!(form_of(&dfsph("")), meniscus_sph::ViscosityForm::Monaghan, "Monaghan is the default");
+    let morris = dfsph("viscosity_form = \"morris\"");
+    assert_eq!(form_of(&morris), meniscus_sph::ViscosityForm::Morris);
+    let scene = parse_scene(&morris, "good.toml", "good", None).unwrap();
+    let native = crate::scene_write::scene_to_native(&scene, "good");
+    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
+    let e = error_of(&dfsph("viscosity_form = \"morris\"\nviscosity = \"implicit\""));
+    assert!(e.contains("solver.dfsph.viscosity_form") && e.contains("explicit"), "{e}");
+    let e = error_of(&dfsph("viscosity_form = \"brookshaw\""));
+    assert!(e.contains("viscosity_form") && e.contains("morris"), "{e}");
+}
+
 const PROBES: &str = r#"
 [[solids]]
 shape = "box"

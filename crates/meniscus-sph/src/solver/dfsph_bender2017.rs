@@ -32,7 +32,7 @@ use crate::neighbors::NeighborLists;
 use crate::particles::{FluidParticles, permute_into, retain_by_mask};
 use crate::periodic::Periodicity;
 use crate::rigid::coupling::{CouplingInput, FluidState, Impulses, advance_bodies, fluid_impulses, friction_impulses};
-use crate::{DfsphParams, DfsphState, Real, SolverState, Vec3, ViscositySolver};
+use crate::{DfsphParams, DfsphState, Real, SolverState, Vec3, ViscosityForm, ViscositySolver};
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 use wide::f32x4;
@@ -124,10 +124,10 @@ pub(crate) struct Dfsph {
     fuse_non_pressure: bool,
     /// What the probes read, when asked for (see [`Solver::track_static_solid_impulses`]).
     tracking: Option<tracking::Tracking>,
-    /// 1 / [`super::nonpressure::lattice_shear_response`]: ν_b, and ν in the implicit solve (whose operator has
-    /// the Monaghan form), are multiplied by it (dimensionless).
+    /// 1 / [`super::nonpressure::lattice_shear_response`]: ν_b and ν (Monaghan form, explicit or implicit) are
+    /// multiplied by it (dimensionless).
     viscosity_scale: Real,
-    /// 1 / [`super::nonpressure::lattice_laplacian_response`]: the explicit fluid ν is multiplied by it.
+    /// 1 / [`super::nonpressure::lattice_laplacian_response`]: the explicit ν of the Morris form is multiplied by it.
     fluid_viscosity_scale: Real,
     /// Akinci 2013 surface tension and adhesion, made at the first step with a non-zero σ.
     surface_tension: Option<SurfaceTension>,
@@ -422,12 +422,16 @@ impl Solver for Dfsph {
         // The lattice-calibrated ν and ν_b (m²/s); the implicit solve takes them after the time step is known.
         let nu = (env.fluid.viscosity * self.viscosity_scale, self.params.boundary_viscosity * self.viscosity_scale);
         let explicit_nu = match self.params.viscosity_solver {
-            ViscositySolver::Explicit => (env.fluid.viscosity * self.fluid_viscosity_scale, nu.1),
+            ViscositySolver::Explicit => match self.params.viscosity_form {
+                ViscosityForm::Monaghan => nu,
+                ViscosityForm::Morris => (env.fluid.viscosity * self.fluid_viscosity_scale, nu.1),
+            },
             ViscositySolver::Implicit { .. } => (0.0, 0.0),
         };
         let non_pressure = NonPressure {
             gravity: env.gravity,
             viscosity: explicit_nu.0,
+            form: self.params.viscosity_form,
             boundary_viscosity: explicit_nu.1,
             xsph: self.params.xsph,
             dt: self.last_dt,

@@ -1,20 +1,22 @@
 //! Non-pressure accelerations for the implicit solvers: gravity, viscosity and the XSPH filter.
 //!
-//! - Viscosity between fluid particles: the SPH Laplacian of Morris, Fox & Zhu 1997 (eq. 10, after Brookshaw
-//!   1985), per velocity component, `aᵢ += 2ν Σⱼ (mⱼ/ρⱼ) (xᵢⱼ·∇Wᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) vᵢⱼ` with ν the KINEMATIC
-//!   viscosity (m²/s). It uses only the second moments of the neighbourhood, so on the cubic rest lattice its
-//!   response to a shear curvature is the same for every orientation of the shear (0.9916 of ∂²u/∂y² at h = 4r,
-//!   [`lattice_laplacian_response`]; the solver divides ν by it, as the particle mass is calibrated to the
-//!   lattice's kernel sum). The form of Monaghan 2005 written in Koschier et al. 2019 (Section 5.1, SPlisHSPlasH's
-//!   "Standard" viscosity), `2(d + 2) ν Σⱼ (mⱼ/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) ∇Wᵢⱼ`, involves fourth moments,
-//!   which a cubic lattice does not hold isotropic: 0.698 for a shear along the lattice axes, 1.432 along the face
-//!   diagonals, 0.992 averaged over orientations (`docs/validation.md`, Taylor–Green vortex). Calibrated on the
-//!   axes, it gave the Taylor–Green vortex twice its viscous decay.
-//! - Wall friction against boundary particles keeps the Monaghan form with ψᵦ/ρᵢ as the weight (coefficient
+//! - Viscosity between fluid particles, one of two SPH Laplacians (`DfsphParams::viscosity_form`), ν the KINEMATIC
+//!   viscosity (m²/s):
+//!   - Monaghan 2005 as written in Koschier et al. 2019 (Section 5.1; SPlisHSPlasH's "Standard" viscosity), the
+//!     default: `aᵢ += 2(d + 2) ν Σⱼ (mⱼ/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) ∇Wᵢⱼ`, d = 3, central pair forces.
+//!     It weighs fourth moments of the neighbourhood, which the cubic rest lattice (spacing 2r, h = 4r) does not
+//!     hold isotropic: for a shear curvature the discrete sum gives 0.698 of ∂²u along the lattice's axes, 1.432
+//!     along its face diagonals ([`lattice_shear_response`] is the first). The solver divides ν by the axis value,
+//!     as the particle mass is calibrated to the lattice's kernel sum: channel flows along the axes diffuse at ν,
+//!     the Taylor–Green vortex (strain along the diagonals) at 2.05 ν at the start (docs/validation.md).
+//!   - Morris, Fox & Zhu 1997 (eq. 10, after Brookshaw 1985), per velocity component:
+//!     `aᵢ += 2ν Σⱼ (mⱼ/ρⱼ) (xᵢⱼ·∇Wᵢⱼ)/(|xᵢⱼ|² + 0.01 h²) vᵢⱼ`. Second moments only, isotropic on the lattice
+//!     (0.9916 in every orientation, [`lattice_laplacian_response`], divided out); the pair force lies along vᵢⱼ,
+//!     so angular momentum is conserved only where the neighbourhood is symmetric.
+//! - Wall friction against boundary particles: the Monaghan form with ψᵦ/ρᵢ as the weight (coefficient
 //!   `boundary_viscosity`; ν_b = ν is the no-slip wall), with the boundary velocities of Morris et al. 1997
-//!   (vᵢ − vᵦ = β (vᵢ − v_wall), `boundary::morris`): a wall's boundary particles lie on a lattice aligned with
-//!   the wall, so the shear it resists is always the one along its lattice's axes, and ν_b is divided by that
-//!   response, [`lattice_shear_response`] (0.698).
+//!   (vᵢ − vᵦ = β (vᵢ − v_wall), `boundary::morris`), ν_b divided by the axis response (a wall's boundary particles
+//!   lie on a lattice aligned with the wall, so the shear it resists is along that lattice's axes).
 //! - XSPH (Monaghan 1989): `aᵢ += (c/Δt) Σⱼ (mⱼ/ρⱼ)(vⱼ − vᵢ) Wᵢⱼ`, so one step of length Δt moves each
 //!   velocity the fraction c of the way towards its neighbourhood average.
 
@@ -30,7 +32,7 @@ use crate::{Real, Vec3};
 use rayon::prelude::*;
 use wide::f32x4;
 
-/// The fluid viscosity sum of the module doc, 2 Σⱼ Vⱼ (xᵢⱼ·∇Wᵢⱼ)/(|xᵢⱼ|² + ε h²) vᵢⱼ,ₓ with Vⱼ = 1/Σₖ W over
+/// The Morris form's sum of the module doc, 2 Σⱼ Vⱼ (xᵢⱼ·∇Wᵢⱼ)/(|xᵢⱼ|² + ε h²) vᵢⱼ,ₓ with Vⱼ = 1/Σₖ W over
 /// the lattice (self included), for v = (y²/2, 0, 0) at the centre of a full cubic lattice of spacing
 /// 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 (dimensionless; the same for
 /// a shear of any orientation).
@@ -53,7 +55,7 @@ pub fn lattice_laplacian_response(kernel: &CubicSpline, particle_radius: Real) -
     2.0 * sum
 }
 
-/// The boundary friction's sum (the Monaghan form of the module doc), 10 Σⱼ Vⱼ (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + ε h²) ∂ₓW(xᵢⱼ)
+/// The Monaghan form's sum of the module doc, 10 Σⱼ Vⱼ (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + ε h²) ∂ₓW(xᵢⱼ)
 /// with Vⱼ = 1/Σₖ W over the lattice (self included), for v = (y²/2, 0, 0) at the centre of a full cubic lattice
 /// of spacing 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 for a shear along
 /// the lattice's axes (dimensionless).
@@ -81,8 +83,10 @@ pub fn lattice_shear_response(kernel: &CubicSpline, particle_radius: Real) -> Re
 pub(crate) struct NonPressure {
     /// Gravity (m/s²).
     pub gravity: Vec3,
-    /// Kinematic viscosity ν (m²/s).
+    /// Kinematic viscosity ν (m²/s), lattice-calibrated for `form`.
     pub viscosity: Real,
+    /// The fluid pairs' Laplacian.
+    pub form: crate::ViscosityForm,
     /// Kinematic viscosity against boundaries (m²/s).
     pub boundary_viscosity: Real,
     /// XSPH factor c (dimensionless).
@@ -103,7 +107,11 @@ impl NonPressure {
         let xsph = if self.dt > 0.0 { self.xsph / self.dt } else { 0.0 };
         Some(NonPressureTerms {
             gravity: self.gravity,
-            visc: 2.0 * self.viscosity,
+            visc: match self.form {
+                crate::ViscosityForm::Monaghan => 10.0 * self.viscosity,
+                crate::ViscosityForm::Morris => 2.0 * self.viscosity,
+            },
+            morris: self.form == crate::ViscosityForm::Morris,
             bvisc: 10.0 * self.boundary_viscosity,
             xsph_mass: xsph * mass,
             eps: FRICTION_EPS * h * h,
@@ -159,8 +167,10 @@ impl NonPressure {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct NonPressureTerms {
     gravity: Vec3,
-    /// 2ν (m²/s), the fluid pairs' coefficient (Morris et al. 1997).
+    /// The fluid pairs' coefficient (m²/s): 2(d + 2) ν (Monaghan) or 2ν (Morris).
     visc: Real,
+    /// The fluid pairs take the Morris form.
+    morris: bool,
     /// 2(d + 2) ν_boundary (m²/s).
     bvisc: Real,
     /// XSPH factor c · m / Δt (kg/s).
@@ -174,7 +184,8 @@ pub(crate) struct NonPressureTerms {
 impl NonPressureTerms {
     /// Adds one block's fluid pairs to `acc`, given `xv_ij` = the lanes of (xᵢ − xⱼ, vᵢ − vⱼ) and `rho_j` those of
     /// ρⱼ (kg/m³):
-    /// Σⱼ 2ν (xᵢⱼ·m∇Wᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) vᵢⱼ − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
+    /// Σⱼ 10ν (vᵢⱼ·xᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) m∇Wᵢⱼ (Monaghan) or Σⱼ 2ν (xᵢⱼ·m∇Wᵢⱼ) / (ρⱼ (|xᵢⱼ|² + ε h²)) vᵢⱼ
+    /// (Morris), then − Σⱼ (c m/Δt) Wᵢⱼ vᵢⱼ / ρⱼ.
     #[inline]
     pub(crate) fn add_pair(&self, acc: &mut [f32x4; 3], b: &PairBlock, xv_ij: [[f32x4; 3]; 2], rho_j: f32x4) {
         let [xij, vij] = xv_ij;
@@ -183,11 +194,18 @@ impl NonPressureTerms {
             None => xij,
         };
         let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
-        if self.visc > 0.0 {
+        if self.visc > 0.0 && self.morris {
             // Morris et al. 1997 eq. 10, with m folded into the gradient; one division.
             let s = b.dot(xij) * self.visc / (rho_j * (r2 + self.eps));
             for (a, v) in acc.iter_mut().zip(vij) {
                 *a += s * v;
+            }
+        } else if self.visc > 0.0 {
+            // Koschier et al. 2019 Sec. 5.1 (2(d+2) = 10), with m folded into the gradient; one division.
+            let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
+            let s = dot * self.visc / (rho_j * (r2 + self.eps));
+            for (a, g) in acc.iter_mut().zip(b.grad) {
+                *a += s * g;
             }
         }
         if self.xsph_mass > 0.0 {

@@ -23,10 +23,9 @@
 //! boundary's friction sum (three evaluations per particle and step) and enters the diagonal; no-slip moving
 //! solids add their block and, for their velocity vᵦ, a constant to the right-hand side.
 //!
-//! Lattice calibration: ν and ν_b arrive multiplied by the solver's 1/`lattice_shear_response`, the scale of this
-//! operator (the Monaghan form) for a shear along the lattice's axes. The explicit path's fluid pairs use the
-//! Morris et al. 1997 form instead (isotropic on the lattice, `nonpressure`); this operator keeps the anisotropy
-//! measured there: on the rest lattice it diffuses a shear along the face diagonals at 2.05 ν.
+//! Lattice calibration: ν and ν_b arrive multiplied by the solver's 1/`lattice_shear_response`, exactly as in
+//! the explicit path's default Monaghan form (the same discrete Laplacian, so the same scale makes the rest
+//! lattice diffuse a shear along its axes at ν; along its diagonals at 2.05 ν, `nonpressure`).
 //!
 //! The right-hand side is not vᵢ but vᵢ + Δt aᵢ, the velocity predicted by the other non-pressure accelerations
 //! aᵢ (gravity, surface tension): backward Euler of the whole non-pressure ODE Dv/Dt = a + (μ/ρ)∇²v, where
