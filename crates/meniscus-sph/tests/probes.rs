@@ -114,6 +114,7 @@ fn wall_pressure_sensors_and_wave_gauges_read_a_tank_of_water() {
         100.0 * worst_centre,
         100.0 * corner
     );
+    // One realisation of a tank that never settles: 1.04 % here, 1.0–6.4 % over seven (docs/validation.md).
     assert!(worst < 0.02, "wall pressure off by {:.2} % (issue 15: 2 %)", 100.0 * worst);
     assert!(corner.abs() < 0.01, "the sensors within h of the floor read {:+.2} % on average", 100.0 * corner);
     for (z, top) in heights.iter().zip(tops) {
