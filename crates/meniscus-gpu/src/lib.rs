@@ -92,9 +92,6 @@ pub fn check_supported(config: &WorldConfig) -> Result<(), GpuError> {
     if p.viscosity_solver != meniscus_sph::ViscositySolver::Explicit {
         return Err(unsupported("solver.dfsph.viscosity", "implicit viscosity does not run"));
     }
-    if p.viscosity_form != meniscus_sph::ViscosityForm::Monaghan {
-        return Err(unsupported("solver.dfsph.viscosity_form", "the Morris form does not run"));
-    }
     if let Some(k) = config.solids.iter().position(|s| s.is_moving()) {
         return Err(unsupported(format!("solids[{k}]"), "moving and floating solids do not run"));
     }
@@ -157,14 +154,5 @@ mod tests {
         p.viscosity_solver = meniscus_sph::ViscositySolver::IMPLICIT;
         let e = check_supported(&config).unwrap_err().to_string();
         assert!(e.contains("solver.dfsph.viscosity"), "{e}");
-    }
-
-    #[test]
-    fn the_morris_viscosity_form_is_refused_by_name() {
-        let mut config = meniscus_io::load_scene("dam_break").unwrap().world;
-        let SolverConfig::Dfsph(p) = &mut config.solver else { panic!("dam_break is dfsph") };
-        p.viscosity_form = meniscus_sph::ViscosityForm::Morris;
-        let e = check_supported(&config).unwrap_err().to_string();
-        assert!(e.contains("solver.dfsph.viscosity_form") && e.contains("--device cpu"), "{e}");
     }
 }

@@ -43,8 +43,11 @@ pub struct GpuDfsph {
     particle_radius: Real,
     mass: Real,
     lattice_sum: Real,
-    /// 1 / the lattice's shear response ([`meniscus_sph::backend::lattice_shear_response`]).
+    /// 1 / the lattice's shear response ([`meniscus_sph::backend::lattice_shear_response`]): ν_b, and ν in the
+    /// Monaghan form.
     viscosity_scale: Real,
+    /// 1 / the Morris form's lattice response ([`meniscus_sph::backend::lattice_laplacian_response`]).
+    morris_viscosity_scale: Real,
     /// Workgroups (x, y) of the particle passes and of the per-cell pass.
     groups: (u32, u32),
     cell_groups: (u32, u32),
@@ -95,6 +98,7 @@ impl GpuDfsph {
         let buffers = DeviceBuffers::new(&gpu, &pipelines, sizes);
         let kernel = meniscus_sph::kernels::CubicSpline::new(h);
         let viscosity_scale = 1.0 / meniscus_sph::backend::lattice_shear_response(&kernel, r);
+        let morris_viscosity_scale = 1.0 / meniscus_sph::backend::lattice_laplacian_response(&kernel, r);
         let pi = std::f32::consts::PI;
         let params = Params {
             origin_inv_cell: grid.origin.extend(grid.inv_cell).to_array(),
@@ -119,6 +123,7 @@ impl GpuDfsph {
             mass: particles.mass,
             lattice_sum,
             viscosity_scale,
+            morris_viscosity_scale,
             groups,
             cell_groups,
             last_dt: 0.0,
@@ -267,10 +272,15 @@ impl GpuDfsph {
         }
         let xsph = if self.last_dt > 0.0 { self.dfsph.xsph / self.last_dt } else { 0.0 };
         self.params.fluid = [self.mass, rho0, self.last_dt, self.last_dt];
-        self.params.viscous[0] = 10.0 * env.fluid.viscosity * self.viscosity_scale;
+        let morris = self.dfsph.viscosity_form == meniscus_sph::ViscosityForm::Morris;
+        self.params.viscous[0] = if morris {
+            2.0 * env.fluid.viscosity * self.morris_viscosity_scale
+        } else {
+            10.0 * env.fluid.viscosity * self.viscosity_scale
+        };
         self.params.viscous[1] = 10.0 * self.dfsph.boundary_viscosity * self.viscosity_scale;
         self.params.viscous[2] = xsph * self.mass;
-        self.params.gravity = env.gravity.extend(0.0).to_array();
+        self.params.gravity = env.gravity.extend(if morris { 1.0 } else { 0.0 }).to_array();
         self.write_params();
         let mut encoder = self.encoder();
         encoder.clear_buffer(&self.buffers.faults, 0, None);

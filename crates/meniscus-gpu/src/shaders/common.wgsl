@@ -12,9 +12,10 @@ struct Params {
     kernel: vec4f,
     // Particle mass (kg), rest density ρ₀ (kg/m³), this step's Δt and the previous step's (s).
     fluid: vec4f,
-    // 2(d+2) ν (m²/s), 2(d+2) ν_boundary (m²/s), XSPH c·m/Δt_prev (kg/s), ε h² (m²).
+    // 2(d+2) ν (Monaghan form) or 2ν (Morris form) (m²/s), 2(d+2) ν_boundary (m²/s), XSPH c·m/Δt_prev (kg/s),
+    // ε h² (m²).
     viscous: vec4f,
-    // Gravity (m/s²).
+    // Gravity (m/s²); w = 1 for the Morris form of the fluid viscosity, 0 for the Monaghan form.
     gravity: vec4f,
     // Container box (m).
     box_min: vec4f,

@@ -330,7 +330,8 @@ fn morris_beta(xa: vec3f, xb: vec3f, frame: vec4f) -> f32 {
     return 1.0 + db / da;
 }
 
-// Step 3: gravity, viscosity (Koschier et al. 2019 Sec. 5.1), XSPH and the walls' friction; reduces the CFL
+// Step 3: gravity, viscosity (Koschier et al. 2019 Sec. 5.1, or Morris et al. 1997 between fluid particles), XSPH
+// and the walls' friction; reduces the CFL
 // speed² |vᵢ + Δt_prev aᵢ|² (max, in y).
 @compute @workgroup_size(128)
 fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) t: u32) {
@@ -357,7 +358,13 @@ fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
                 let len = sqrt(r2);
                 let vij = vi - vel[j].xyz;
                 let rho_j = dens[j].x;
-                a += (dot(vij, d) * visc / (rho_j * (r2 + eps))) * (m * kernel_grad(d, len));
+                let grad = m * kernel_grad(d, len);
+                if p.gravity.w > 0.5 {
+                    // Morris, Fox & Zhu 1997 eq. 10.
+                    a += (dot(d, grad) * visc / (rho_j * (r2 + eps))) * vij;
+                } else {
+                    a += (dot(vij, d) * visc / (rho_j * (r2 + eps))) * grad;
+                }
                 a -= (kernel_w(len * p.kernel.y) * xsph / rho_j) * vij;
             }
         }
