@@ -29,6 +29,15 @@ pub fn lattice_counts(block: &Aabb, radius: Real) -> [usize; 3] {
     [n(s.x), n(s.y), n(s.z)]
 }
 
+/// The offsets of the rest lattice (spacing `2 · radius`) from one of its particles, the centre included, out to
+/// ⌈h / 2r⌉ spacings per axis: every neighbour a support of radius `h` (m) can reach, for lattice sums.
+pub(crate) fn rest_lattice_offsets(radius: Real, h: Real) -> Vec<Vec3> {
+    let d = 2.0 * radius;
+    let n = (h / d).ceil() as i32;
+    let offsets = (-n..=n).flat_map(|i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| (i, j, k))));
+    offsets.map(|(i, j, k)| Vec3::new(i as Real, j as Real, k as Real) * d).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

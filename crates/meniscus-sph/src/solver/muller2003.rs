@@ -281,35 +281,14 @@ pub(crate) fn lattice_shear_response(
     viscosity: &ViscosityKernel,
 ) -> Real {
     let volume = 1.0 / lattice_sum(particle_radius, h, |r2| poly6.w_r2(r2));
-    let d = 2.0 * particle_radius;
-    let n = (h / d).ceil() as i32;
-    let mut sum = 0.0;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let o = Vec3::new(i as Real, j as Real, k as Real) * d;
-                sum += volume * 0.5 * o.y * o.y * viscosity.laplacian(o.length());
-            }
-        }
-    }
-    sum
+    let lattice = crate::lattice::rest_lattice_offsets(particle_radius, h);
+    lattice.iter().map(|o| volume * 0.5 * o.y * o.y * viscosity.laplacian(o.length())).sum()
 }
 
 /// `Σ w(|o|²)` over the offsets `o` of a cubic lattice of spacing `2 · particle_radius` with `|o| < h`,
 /// the centre included.
 pub(crate) fn lattice_sum(particle_radius: Real, h: Real, w: impl Fn(Real) -> Real) -> Real {
-    let d = 2.0 * particle_radius;
-    let n = (h / d).ceil() as i32;
-    let mut sum = 0.0;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let o = Vec3::new(i as Real, j as Real, k as Real) * d;
-                sum += w(o.length_squared());
-            }
-        }
-    }
-    sum
+    crate::lattice::rest_lattice_offsets(particle_radius, h).iter().map(|o| w(o.length_squared())).sum()
 }
 
 #[cfg(test)]

@@ -37,22 +37,10 @@ use wide::f32x4;
 /// 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 (dimensionless; the same for
 /// a shear of any orientation).
 pub fn lattice_laplacian_response(kernel: &CubicSpline, particle_radius: Real) -> Real {
-    let (h, d) = (kernel.support(), 2.0 * particle_radius);
-    let n = (h / d).ceil() as i32;
-    let offsets = (-n..=n).flat_map(|i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| (i, j, k))));
-    let lattice: Vec<Vec3> = offsets.map(|(i, j, k)| Vec3::new(i as Real, j as Real, k as Real) * d).collect();
-    let volume = 1.0 / lattice.iter().map(|o| kernel.w(o.length())).sum::<Real>();
-    let eps = FRICTION_EPS * h * h;
-    let sum: Real = lattice
-        .iter()
-        .filter(|o| o.length_squared() > 0.0)
-        .map(|&o| {
-            // xᵢⱼ = −o and vᵢ − vⱼ = (−o_y²/2, 0, 0) at the centre i.
-            let v_ij = -0.5 * o.y * o.y;
-            volume * (-o).dot(kernel.grad(-o)) / (o.length_squared() + eps) * v_ij
-        })
-        .sum();
-    2.0 * sum
+    // xᵢⱼ = −o and vᵢ − vⱼ = (−o_y²/2, 0, 0) at the centre i.
+    2.0 * lattice_viscosity_sum(kernel, particle_radius, |o, volume, eps| {
+        volume * (-o).dot(kernel.grad(-o)) / (o.length_squared() + eps) * (-0.5 * o.y * o.y)
+    })
 }
 
 /// The Monaghan form's sum of the module doc, 10 Σⱼ Vⱼ (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + ε h²) ∂ₓW(xᵢⱼ)
@@ -60,22 +48,19 @@ pub fn lattice_laplacian_response(kernel: &CubicSpline, particle_radius: Real) -
 /// of spacing 2 · `particle_radius` (m): the ratio of the discrete to the exact ∂²vₓ/∂y² = 1 for a shear along
 /// the lattice's axes (dimensionless).
 pub fn lattice_shear_response(kernel: &CubicSpline, particle_radius: Real) -> Real {
-    let (h, d) = (kernel.support(), 2.0 * particle_radius);
-    let n = (h / d).ceil() as i32;
-    let offsets = (-n..=n).flat_map(|i| (-n..=n).flat_map(move |j| (-n..=n).map(move |k| (i, j, k))));
-    let lattice: Vec<Vec3> = offsets.map(|(i, j, k)| Vec3::new(i as Real, j as Real, k as Real) * d).collect();
+    // xᵢⱼ = −o and vᵢ − vⱼ = (−o_y²/2, 0, 0) at the centre i: vᵢⱼ·xᵢⱼ = o_y² o_x / 2.
+    10.0 * lattice_viscosity_sum(kernel, particle_radius, |o, volume, eps| {
+        volume * (0.5 * o.y * o.y * o.x) / (o.length_squared() + eps) * kernel.grad(-o).x
+    })
+}
+
+/// Σⱼ `pair`(oⱼ, V, ε h²) over the rest lattice's offsets oⱼ ≠ 0, with V = 1/Σₖ W (self included).
+fn lattice_viscosity_sum(kernel: &CubicSpline, particle_radius: Real, pair: impl Fn(Vec3, Real, Real) -> Real) -> Real {
+    let h = kernel.support();
+    let lattice = crate::lattice::rest_lattice_offsets(particle_radius, h);
     let volume = 1.0 / lattice.iter().map(|o| kernel.w(o.length())).sum::<Real>();
     let eps = FRICTION_EPS * h * h;
-    let sum: Real = lattice
-        .iter()
-        .filter(|o| o.length_squared() > 0.0)
-        .map(|&o| {
-            // xᵢⱼ = −o and vᵢ − vⱼ = (−o_y²/2, 0, 0) at the centre i.
-            let dot = 0.5 * o.y * o.y * o.x;
-            volume * dot / (o.length_squared() + eps) * kernel.grad(-o).x
-        })
-        .sum();
-    10.0 * sum
+    lattice.iter().filter(|o| o.length_squared() > 0.0).map(|&o| pair(o, volume, eps)).sum()
 }
 
 /// Coefficients of the non-pressure accelerations.
@@ -264,11 +249,8 @@ mod tests {
     fn the_fluid_viscosity_is_isotropic_on_the_lattice_and_the_monaghan_form_is_not() {
         let r = 0.01;
         let kernel = CubicSpline::new(4.0 * r);
-        let (h, d) = (kernel.support(), 2.0 * r);
-        let lattice: Vec<Vec3> = (-2..=2)
-            .flat_map(|i| (-2..=2).flat_map(move |j| (-2..=2).map(move |k| Vec3::new(i as Real, j as Real, k as Real))))
-            .map(|o| o * d)
-            .collect();
+        let h = kernel.support();
+        let lattice = crate::lattice::rest_lattice_offsets(r, h);
         let volume = 1.0 / lattice.iter().map(|o| kernel.w(o.length())).sum::<Real>();
         let eps = FRICTION_EPS * h * h;
         // v = e (g·x)²/2 for a flow direction e and a gradient direction g; the response is e · (discrete ∇²v).
