@@ -7,8 +7,8 @@ use meniscus_sph::DEFAULT_MAX_PARTICLES;
 use meniscus_sph::DiffuseParams;
 use meniscus_sph::{
     Aabb, BoundaryModel, ComputeDevice, ConfigError, DfsphParams, FlipParams, FlipPreconditioner, FlipTransfer,
-    FluidProperties, Muller2003Params, Real, SolverConfig, TimeStepParams, Vec3, ViscosityForm, ViscositySolver,
-    WorldConfig,
+    FluidProperties, Muller2003Params, PairGradients, Real, SolverConfig, TimeStepParams, Vec3, ViscosityForm,
+    ViscositySolver, WorldConfig,
 };
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -290,6 +290,15 @@ struct DfsphSection {
     viscosity_tolerance: Option<Real>,
     viscosity_max_iterations: Option<u32>,
     viscosity_form: Option<FormKey>,
+    pair_gradients: Option<PairGradientsKey>,
+}
+
+/// What DFSPH keeps of its fluid pairs during a step (memory against time).
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum PairGradientsKey {
+    Cached,
+    Recomputed,
 }
 
 /// The explicit viscosity's SPH Laplacian between fluid particles.
@@ -354,6 +363,10 @@ impl DfsphSection {
             boundary: d.boundary,
             viscosity_solver: self.viscosity_solver()?,
             viscosity_form: self.viscosity_form()?,
+            pair_gradients: match self.pair_gradients {
+                Some(PairGradientsKey::Recomputed) => PairGradients::Recomputed,
+                Some(PairGradientsKey::Cached) | None => PairGradients::Cached,
+            },
         })
     }
 

@@ -359,6 +359,9 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
             if p.viscosity_form == meniscus_sph::ViscosityForm::Morris {
                 let _ = writeln!(t, "viscosity_form = \"morris\"");
             }
+            if p.pair_gradients == meniscus_sph::PairGradients::Recomputed {
+                let _ = writeln!(t, "pair_gradients = \"recomputed\"");
+            }
         }
         SolverConfig::Flip(p) => {
             let method = solver.method();

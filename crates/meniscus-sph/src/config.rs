@@ -179,6 +179,19 @@ pub struct DfsphParams {
     pub viscosity_solver: ViscositySolver,
     /// The explicit viscosity's SPH Laplacian between fluid particles.
     pub viscosity_form: ViscosityForm,
+    /// Whether the step keeps every fluid pair's m∇Wᵢⱼ or recomputes it in each pass (memory against time).
+    pub pair_gradients: PairGradients,
+}
+
+/// What DFSPH keeps of its fluid pairs during a step (`solver::pair_blocks`). Both give bit-identical results.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PairGradients {
+    /// Every pair's neighbour index and m∇Wᵢⱼ in blocks of four (16 bytes per pair, ~480–550 bytes per
+    /// particle in a dam break): the pair passes of the solves only load them.
+    #[default]
+    Cached,
+    /// Nothing beyond the neighbour lists: every pass recomputes m∇Wᵢⱼ from the positions (the same arithmetic).
+    Recomputed,
 }
 
 /// The SPH Laplacian of the explicit viscosity between fluid particles (`solver::nonpressure`; docs/validation.md,
@@ -262,6 +275,7 @@ impl Default for DfsphParams {
             boundary: BoundaryModel::Particles,
             viscosity_solver: ViscositySolver::Explicit,
             viscosity_form: ViscosityForm::Monaghan,
+            pair_gradients: PairGradients::Cached,
         }
     }
 }

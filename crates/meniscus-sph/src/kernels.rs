@@ -212,6 +212,21 @@ impl CubicSpline {
         (w, [scale * dx, scale * dy, scale * dz])
     }
 
+    /// The gradient of [`Self::w_and_grad_x4`] alone, with the same arithmetic (bit-identical lanes).
+    #[inline(always)]
+    pub fn grad_x4(&self, d: [f32x4; 3]) -> [f32x4; 3] {
+        let [dx, dy, dz] = d;
+        let len = (dx * dx + dy * dy + dz * dz).sqrt();
+        let q = len * self.inv_h;
+        let (one, zero) = (f32x4::ONE, f32x4::ZERO);
+        let inv_len = len.cmp_gt(f32x4::splat(1.0e-9 * self.h)).blend(one / len, zero);
+        let f = (one - q).max(zero);
+        let inner = q.cmp_le(f32x4::HALF);
+        let dw = inner.blend(q * (f32x4::splat(3.0) * q - f32x4::splat(2.0)), zero - f * f);
+        let scale = dw * (self.l * self.inv_h) * inv_len;
+        [scale * dx, scale * dy, scale * dz]
+    }
+
     /// [`Self::w`] for four distances `r` (m) at once.
     #[inline]
     pub fn w_x4(&self, r: f32x4) -> f32x4 {

@@ -78,8 +78,8 @@ pub use boundary::{Solid, SolidMotion, SolidShape, Transform, TriangleMesh};
 pub use compression::{ClosedWindow, CompressionWatch, SimWarning};
 pub use config::{
     BoundaryModel, ComputeDevice, DEFAULT_MAX_PARTICLES, DfsphParams, FlipParams, FlipPreconditioner, FlipTransfer,
-    FluidProperties, Muller2003Params, SolverConfig, TimeStepParams, ViscosityForm, ViscositySolver, VolumeMapParams,
-    WorldConfig,
+    FluidProperties, Muller2003Params, PairGradients, SolverConfig, TimeStepParams, ViscosityForm, ViscositySolver,
+    VolumeMapParams, WorldConfig,
 };
 pub use diffuse_ihmsen2012::{DiffuseKind, DiffuseParams, DiffuseParticles};
 pub use emitter::{Emitter, EmitterProgress, EmitterShape};

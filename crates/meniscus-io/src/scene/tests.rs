@@ -395,3 +395,20 @@ fn the_grid_solvers_preconditioner_is_chosen_and_survives_the_scene_writer() {
     let e = error_of(&flip("preconditioner = \"jacobi\"\n"));
     assert!(e.contains("solver.flip.preconditioner") && e.contains("bad.toml:"), "{e}");
 }
+
+#[test]
+fn the_pair_gradients_key_is_read_checked_and_written_back() {
+    let dfsph = |extra: &str| GOOD.to_string() + &format!("[solver]\nmethod = \"dfsph\"\n[solver.dfsph]\n{extra}\n");
+    let mode_of = |text: &str| match parse_scene(text, "good.toml", "good", None).unwrap().world.solver {
+        SolverConfig::Dfsph(p) => p.pair_gradients,
+        other => panic!("expected DFSPH, got {other:?}"),
+    };
+    assert_eq!(mode_of(&dfsph("")), meniscus_sph::PairGradients::Cached, "cached is the default");
+    let lean = dfsph("pair_gradients = \"recomputed\"");
+    assert_eq!(mode_of(&lean), meniscus_sph::PairGradients::Recomputed);
+    let scene = parse_scene(&lean, "good.toml", "good", None).unwrap();
+    let native = crate::scene_write::scene_to_native(&scene, "good");
+    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
+    let e = error_of(&dfsph("pair_gradients = \"none\""));
+    assert!(e.contains("pair_gradients") && e.contains("recomputed"), "{e}");
+}

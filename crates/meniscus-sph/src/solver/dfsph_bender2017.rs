@@ -22,7 +22,7 @@
 use super::chunked::{CHUNK, chunk_count, chunked_vec3_sum, for_each_with_pairs, ordered_sum, vec3_total};
 use super::muller2003::lattice_sum;
 use super::nonpressure::{NonPressure, NonPressureTerms};
-use super::pair_blocks::{self, PairBlocks, splat3, sub3};
+use super::pair_blocks::{self, PairBlock, PairBlocks, PairContext, Pairs, splat3, sub3};
 use super::surface_tension_akinci2013::{self, SurfaceTension, capillary_time_step};
 use super::viscosity_weiler2018::{ImplicitViscosity, StepInput, ViscousOperator};
 use super::{Environment, FluidNeighbors, Solver, StepReport};
@@ -60,6 +60,8 @@ struct Solve<'a> {
     divergence: bool,
     /// Non-pressure terms to evaluate in the same sweep, with the positions as 16-byte vectors.
     fused: Option<(&'a NonPressureTerms, &'a [Vec3A])>,
+    /// The step's fluid pairs.
+    pairs: Pairs<'a>,
 }
 
 /// Per-particle quantities fixed during one step.
@@ -183,7 +185,7 @@ impl Dfsph {
 
     fn resize(&mut self, n: usize, lists: &NeighborLists) {
         self.sites.resize(n, Site::default());
-        self.pairs.lay_out(lists);
+        self.pairs.lay_out(lists, self.params.pair_gradients);
         self.v_lanes.resize(n, Vec4::ZERO);
         self.warm_acc.resize(n, [Vec3::ZERO; 2]);
         self.residual.resize(n, 0.0);
@@ -212,52 +214,61 @@ impl Dfsph {
         let boundary = &self.boundary;
         let moving = &self.moving;
         let h = kernel.support();
-        let (offsets, blocks) = self.pairs.parts_mut();
-        for_each_with_pairs(offsets, &mut self.sites, &mut self.warm_acc, blocks, &|first, sites, warm, blocks| {
-            let base = offsets[first] as usize;
-            for (k, (site, warm)) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
-                let i = first + k;
-                let xi = x[i];
-                let mine = &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base];
-                let fluid = pair_blocks::fill(mine, (i, lists.of(i)), x_lanes, kernel, m, periodic.as_ref());
-                let (mut rho, grad_sum, grad_sq) = (m * kernel.w_zero() + fluid.density, fluid.grad_sum, fluid.grad_sq);
-                // Fluid→boundary sums, found at every step (container walls from their tables or lattice, other
-                // static boundary particles in their grid): their whole contribution to the solves is ρ and
-                // Σᵦ ψᵦ∇Wᵢᵦ, so no list is stored.
-                let walls = boundary.density_sums(xi, kernel);
-                rho += walls.density;
-                let mut bgrad = walls.grad;
-                let mut boundary_count = walls.count;
-                // Moving solids: the same sums, plus their velocities' share of the density rate.
-                let mut flux = 0.0;
-                let static_count = boundary_count;
-                if !moving.is_empty() {
-                    moving.grid.for_each_within(xi, h, |b, xb| {
-                        let (w, g) = kernel.w_and_grad(xi - xb);
-                        let psi = moving.psi[b as usize];
-                        rho += psi * w;
-                        bgrad += psi * g;
-                        flux += psi * moving.velocities[b as usize].dot(g);
-                        boundary_count += 1;
-                    });
-                }
-                // The factor αᵢ: static boundary particles enter the summed gradient only (they do not move).
-                let denom = (grad_sum + bgrad).length_squared() + grad_sq;
-                *site = Site {
-                    rho,
-                    alpha: if denom > 1.0e-9 * grad_sq.max(Real::MIN_POSITIVE) { 1.0 / denom } else { 0.0 },
-                    boundary_grad: bgrad,
-                    boundary_flux: flux,
-                    neighbors: lists.of(i).len() as u32 + boundary_count,
-                    near_moving: boundary_count > static_count,
-                };
-                // Warm starts: κ̃ = factor · stored κ̃ (the values `apply_warm_start` sets).
-                let (fv, fp) = (DIVERGENCE_WARM_START, PRESSURE_WARM_START);
-                let [sv, sp] = pair_blocks::symmetric2(mine, [kappa_v, kappa], i);
-                let (av, ap) = (fv * (kappa_v[i] * bgrad + sv), fp * (kappa[i] * bgrad + sp));
-                *warm = [av, ap];
+        let particle = |i: usize, site: &mut Site, warm: &mut [Vec3; 2], mine: &mut [PairBlock]| {
+            let xi = x[i];
+            let fluid = pair_blocks::fill(mine, (i, lists.of(i)), x_lanes, kernel, m, periodic.as_ref());
+            let (mut rho, grad_sum, grad_sq) = (m * kernel.w_zero() + fluid.density, fluid.grad_sum, fluid.grad_sq);
+            // Fluid→boundary sums, found at every step (container walls from their tables or lattice, other
+            // static boundary particles in their grid): their whole contribution to the solves is ρ and
+            // Σᵦ ψᵦ∇Wᵢᵦ, so no list is stored.
+            let walls = boundary.density_sums(xi, kernel);
+            rho += walls.density;
+            let mut bgrad = walls.grad;
+            let mut boundary_count = walls.count;
+            // Moving solids: the same sums, plus their velocities' share of the density rate.
+            let mut flux = 0.0;
+            let static_count = boundary_count;
+            if !moving.is_empty() {
+                moving.grid.for_each_within(xi, h, |b, xb| {
+                    let (w, g) = kernel.w_and_grad(xi - xb);
+                    let psi = moving.psi[b as usize];
+                    rho += psi * w;
+                    bgrad += psi * g;
+                    flux += psi * moving.velocities[b as usize].dot(g);
+                    boundary_count += 1;
+                });
             }
-        });
+            // The factor αᵢ: static boundary particles enter the summed gradient only (they do not move).
+            let denom = (grad_sum + bgrad).length_squared() + grad_sq;
+            *site = Site {
+                rho,
+                alpha: if denom > 1.0e-9 * grad_sq.max(Real::MIN_POSITIVE) { 1.0 / denom } else { 0.0 },
+                boundary_grad: bgrad,
+                boundary_flux: flux,
+                neighbors: lists.of(i).len() as u32 + boundary_count,
+                near_moving: boundary_count > static_count,
+            };
+            // Warm starts: κ̃ = factor · stored κ̃ (the values `apply_warm_start` sets).
+            let (fv, fp) = (DIVERGENCE_WARM_START, PRESSURE_WARM_START);
+            let [sv, sp] = pair_blocks::symmetric2(mine, [kappa_v, kappa], i);
+            let (av, ap) = (fv * (kappa_v[i] * bgrad + sv), fp * (kappa[i] * bgrad + sp));
+            *warm = [av, ap];
+        };
+        if self.pairs.is_cached() {
+            let (offsets, blocks) = self.pairs.parts_mut();
+            for_each_with_pairs(offsets, &mut self.sites, &mut self.warm_acc, blocks, &|first, sites, warm, blocks| {
+                let base = offsets[first] as usize;
+                for (k, (site, warm)) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
+                    let i = first + k;
+                    particle(i, site, warm, &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base]);
+                }
+            });
+        } else {
+            // The same blocks on the stack, dropped after the particle (as [`pair_blocks::Pairs::with`] does).
+            self.sites.par_iter_mut().zip(self.warm_acc.par_iter_mut()).enumerate().for_each(|(i, (site, warm))| {
+                pair_blocks::with_scratch(lists.of(i).len(), |mine| particle(i, site, warm, mine));
+            });
+        }
         particles.densities.par_iter_mut().zip(self.sites.par_iter()).for_each(|(d, s)| *d = s.rho);
     }
 
@@ -302,7 +313,7 @@ impl Dfsph {
     /// The non-pressure terms of `solve.fused` are evaluated in every residual pass that may be the last (see
     /// [`Dfsph::residual_pass`]), so that they see the final velocities.
     fn solve(&mut self, particles: &mut FluidParticles, solve: Solve) -> (u32, Real) {
-        let Solve { dt, rho0, divergence, fused } = solve;
+        let Solve { dt, rho0, divergence, fused, pairs } = solve;
         let n = particles.len().max(1) as f64;
         let p = self.params;
         let (eta, min_iter, max_iter, warm) = if divergence {
@@ -323,7 +334,7 @@ impl Dfsph {
         let mut iterations = 0;
         while (error > eta || iterations < min_iter) && iterations < max_iter {
             let mut sum = std::mem::take(if divergence { &mut self.kappa_v } else { &mut self.kappa });
-            self.velocity_pass(particles, dt, &mut sum);
+            self.velocity_pass(particles, (dt, pairs), &mut sum);
             *(if divergence { &mut self.kappa_v } else { &mut self.kappa }) = sum;
             iterations += 1;
             error = self.residual_pass(particles, pass(iterations)) / n;
@@ -417,6 +428,11 @@ impl Solver for Dfsph {
         );
         self.compute_densities_and_factors(particles, lists, x_lanes, neighbors.periodic);
         particles.pressures.fill(0.0);
+        // The passes below read the pairs while the solver's other state changes: out of `self` until the end.
+        let pair_store = std::mem::take(&mut self.pairs);
+        let context =
+            PairContext { lists, x: x_lanes, kernel: self.kernel, mass: particles.mass, periodic: neighbors.periodic };
+        let pairs = pair_store.view(context);
         // Step 2 (divergence-free solver): divergence-free velocities; its last residual pass also evaluates
         // step 3's non-pressure accelerations (same pairs, final velocities).
         // The lattice-calibrated ν and ν_b (m²/s); the implicit solve takes them after the time step is known.
@@ -442,7 +458,7 @@ impl Solver for Dfsph {
             .filter(|_| self.params.divergence_solve && self.fuse_non_pressure);
         let (divergence_iterations, final_divergence_error) = if self.params.divergence_solve {
             let fused = terms.as_ref().map(|t| (t, x_lanes));
-            self.solve(particles, Solve { dt: self.last_dt, rho0, divergence: true, fused })
+            self.solve(particles, Solve { dt: self.last_dt, rho0, divergence: true, fused, pairs })
         } else {
             (0, 0.0)
         };
@@ -451,7 +467,7 @@ impl Solver for Dfsph {
             Some(_) => self.wall_friction,
             None => non_pressure.compute(
                 particles,
-                &self.pairs,
+                pairs,
                 (&self.boundary, &self.moving),
                 &self.kernel,
                 &mut self.impulse_partials,
@@ -468,7 +484,7 @@ impl Solver for Dfsph {
                 };
                 let input = StepInput {
                     op,
-                    pairs: &self.pairs,
+                    pairs,
                     x: x_lanes,
                     positions: &particles.positions,
                     rho: &particles.densities,
@@ -486,7 +502,8 @@ impl Solver for Dfsph {
         self.track_friction(particles, dt);
         // Step 4 (constant-density solver): constant density; its warm start first predicts v* = v + Δt a.
         let (pressure_iterations, final_density_error) =
-            self.solve(particles, Solve { dt, rho0, divergence: false, fused: None });
+            self.solve(particles, Solve { dt, rho0, divergence: false, fused: None, pairs });
+        self.pairs = pair_store;
         // Moving solids: the fluid's reaction (Akinci et al. 2012); rigid bodies integrate it with gravity and
         // contacts.
         let impulses = Impulses {

@@ -22,7 +22,7 @@
 
 use super::chunked::CHUNK;
 use super::chunked::vec3_total;
-use super::pair_blocks::{PairBlock, PairBlocks, lanes_sum, splat3, sub3};
+use super::pair_blocks::{PairBlock, Pairs, lanes_sum, splat3, sub3};
 use crate::boundary::wall_tables::FRICTION_EPS;
 use crate::boundary::{BoundaryParticles, MovingBoundary};
 use crate::kernels::CubicSpline;
@@ -115,7 +115,7 @@ impl NonPressure {
     pub(crate) fn compute(
         &self,
         particles: &mut FluidParticles,
-        pairs: &PairBlocks,
+        pairs: Pairs,
         walls: (&BoundaryParticles, &MovingBoundary),
         kernel: &CubicSpline,
         partials: &mut Vec<[f64; 3]>,
@@ -135,10 +135,12 @@ impl NonPressure {
                     let (xi, vi) = (x[i], v[i]);
                     let (xi4, vi4) = (splat3(xi), splat3(vi));
                     let mut fluid = [f32x4::ZERO; 3];
-                    for b in pairs.of(i) {
-                        let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
-                        terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], b.gather(|j| rho[j]));
-                    }
+                    pairs.with(i, |blocks| {
+                        for b in blocks {
+                            let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
+                            terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], b.gather(|j| rho[j]));
+                        }
+                    });
                     *a = terms.finish(i, [xi, vi], fluid, rho, walls, wall);
                 }
             },

@@ -6,6 +6,7 @@
 //! A particle with n neighbours gets ⌈n/4⌉ blocks; the unused lanes of its last block point at the particle
 //! itself with a zero gradient, so they add exactly zero to every sum below (each is linear in ∇Wᵢⱼ).
 
+use crate::PairGradients;
 use crate::kernels::CubicSpline;
 use crate::neighbors::NeighborLists;
 use crate::periodic::Periodicity;
@@ -62,18 +63,80 @@ impl PairBlock {
     }
 }
 
-/// The per-step pair blocks of every particle, in the particle order of the neighbour lists.
+/// Blocks one particle's recomputed pairs may take on the stack (64 neighbours); more go to the heap.
+const STACK_BLOCKS: usize = 16;
+
+/// The per-step pair blocks of every particle, in the particle order of the neighbour lists; with
+/// [`PairGradients::Recomputed`] none are stored and [`Pairs::with`] rebuilds each particle's on the stack.
 #[derive(Debug, Default)]
 pub(crate) struct PairBlocks {
     /// Particle i's blocks are `blocks[offsets[i]..offsets[i + 1]]`.
     offsets: Vec<u32>,
     blocks: Vec<PairBlock>,
+    /// Blocks are kept for the step (else recomputed in every pass).
+    cached: bool,
+}
+
+/// What recomputing a particle's blocks needs besides the neighbour lists: the positions as 16-byte vectors,
+/// the kernel, the particle mass (kg) and the periodic axes.
+#[derive(Clone, Copy)]
+pub(crate) struct PairContext<'a> {
+    pub lists: &'a NeighborLists,
+    pub x: &'a [Vec3A],
+    pub kernel: CubicSpline,
+    pub mass: Real,
+    pub periodic: Option<Periodicity>,
+}
+
+/// Every particle's pair blocks for one pass, cached or recomputed.
+#[derive(Clone, Copy)]
+pub(crate) struct Pairs<'a> {
+    cached: Option<&'a PairBlocks>,
+    context: PairContext<'a>,
+}
+
+impl Pairs<'_> {
+    /// `f` of particle i's blocks: the cached ones, or the same values recomputed by [`fill`].
+    #[inline]
+    pub(crate) fn with<R>(&self, i: usize, f: impl FnOnce(&[PairBlock]) -> R) -> R {
+        if let Some(cache) = self.cached {
+            return f(cache.of(i));
+        }
+        let PairContext { lists, x, kernel, mass, periodic } = self.context;
+        let js = lists.of(i);
+        with_scratch(js.len(), |blocks| {
+            fill_gradients(blocks, (i, js), x, &kernel, mass, periodic.as_ref());
+            f(blocks)
+        })
+    }
+}
+
+/// `f` of scratch blocks for `pairs` pairs: on the stack up to [`STACK_BLOCKS`], else on the heap.
+#[inline]
+pub(crate) fn with_scratch<R>(pairs: usize, f: impl FnOnce(&mut [PairBlock]) -> R) -> R {
+    let n = pairs.div_ceil(LANES);
+    // Two sizes, so that the usual 6–9 blocks do not clear the whole buffer first.
+    if n <= STACK_BLOCKS / 2 {
+        let mut blocks = [PairBlock::default(); STACK_BLOCKS / 2];
+        f(&mut blocks[..n])
+    } else if n <= STACK_BLOCKS {
+        let mut blocks = [PairBlock::default(); STACK_BLOCKS];
+        f(&mut blocks[..n])
+    } else {
+        f(&mut vec![PairBlock::default(); n])
+    }
 }
 
 impl PairBlocks {
     /// Sizes the blocks for `lists` (their contents are filled by [`fill`]); reuses the buffers, so once
-    /// grown it allocates nothing.
-    pub(crate) fn lay_out(&mut self, lists: &NeighborLists) {
+    /// grown it allocates nothing. With [`PairGradients::Recomputed`] it holds nothing (and frees what it held).
+    pub(crate) fn lay_out(&mut self, lists: &NeighborLists, mode: PairGradients) {
+        self.cached = mode == PairGradients::Cached;
+        if !self.cached {
+            self.offsets = Vec::new();
+            self.blocks = Vec::new();
+            return;
+        }
         let n = lists.offsets().len().saturating_sub(1);
         self.offsets.clear();
         self.offsets.push(0);
@@ -84,6 +147,16 @@ impl PairBlocks {
         }
         debug_assert_eq!(self.offsets.len(), n + 1);
         self.blocks.resize(total as usize, PairBlock::default());
+    }
+
+    /// Whether the blocks are stored (else [`Self::view`] recomputes them).
+    pub(crate) fn is_cached(&self) -> bool {
+        self.cached
+    }
+
+    /// The pairs of this step for the passes: these blocks, or (not cached) recomputed from `context`.
+    pub(crate) fn view<'a>(&'a self, context: PairContext<'a>) -> Pairs<'a> {
+        Pairs { cached: self.cached.then_some(self), context }
     }
 
     /// Particle i's blocks.
@@ -157,6 +230,42 @@ pub(crate) fn fill(
         *block = PairBlock { j, grad };
     }
     FluidSums { density: m * rho.reduce_add(), grad_sum: lanes_sum(sum), grad_sq: sq.reduce_add() }
+}
+
+/// The blocks of [`fill`] without its sums (the same m∇Wᵢⱼ, bit for bit), for the passes that recompute them.
+#[inline(always)]
+fn fill_gradients(
+    blocks: &mut [PairBlock],
+    (i, js): (usize, &[u32]),
+    x: &[Vec3A],
+    kernel: &CubicSpline,
+    m: Real,
+    periodic: Option<&Periodicity>,
+) {
+    let xi = x[i];
+    let far = 2.0 * kernel.support();
+    let xi_lanes = splat3(xi.into());
+    for (block, chunk) in blocks.iter_mut().zip(js.chunks(LANES)) {
+        let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
+            block.j = j;
+            let xj = block.gather_vec3a(x);
+            (j, sub3(xi_lanes, xj))
+        } else {
+            let mut j = [i as u32; LANES];
+            let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
+            for (k, &jk) in chunk.iter().enumerate() {
+                let r = xi - x[jk as usize];
+                j[k] = jk;
+                (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
+            }
+            (j, d.map(f32x4::new))
+        };
+        let d = match periodic {
+            Some(p) => p.wrap_lanes(d),
+            None => d,
+        };
+        *block = PairBlock { j, grad: kernel.grad_x4(d).map(|c| c * m) };
+    }
 }
 
 /// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation. `v`: the
@@ -253,7 +362,7 @@ mod tests {
         lists.rebuild(&grid, &points, h, true);
         let kernel = CubicSpline::new(h);
         let mut blocks = PairBlocks::default();
-        blocks.lay_out(&lists);
+        blocks.lay_out(&lists, PairGradients::Cached);
         let mut sums = Vec::new();
         let (offsets, all) = blocks.parts_mut();
         let offsets = offsets.to_vec();

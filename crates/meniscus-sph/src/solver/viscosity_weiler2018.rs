@@ -39,7 +39,7 @@
 //! non-pressure update: the acceleration becomes (v* − v)/Δt. No time step limit comes from ν.
 
 use super::chunked::{CHUNK, chunk_count, ordered_sum};
-use super::pair_blocks::{PairBlocks, lanes_sum, splat3, sub3};
+use super::pair_blocks::{Pairs, lanes_sum, splat3, sub3};
 use crate::boundary::wall_tables::FRICTION_EPS;
 use crate::boundary::{BoundaryParticles, MovingBoundary};
 use crate::kernels::CubicSpline;
@@ -84,7 +84,7 @@ impl ViscousOperator {
 pub(crate) struct System<'a> {
     pub op: ViscousOperator,
     /// Fluid pairs with m∇Wᵢⱼ (kg/m⁴).
-    pub pairs: &'a PairBlocks,
+    pub pairs: Pairs<'a>,
     /// Positions (m), in the pairs' particle order.
     pub x: &'a [Vec3A],
     /// Densities ρᵢ (kg/m³).
@@ -100,21 +100,23 @@ impl System<'_> {
         let (xi, vi) = (splat3(Vec3::from(self.x[i])), splat3(v[i]));
         let inv_rho_i = self.op.coef / self.rho[i];
         let mut acc = [f32x4::ZERO; 3];
-        for b in self.pairs.of(i) {
-            let xij = sub3(xi, b.gather_vec3a(self.x));
-            let xij = match &self.op.periodic {
-                Some(p) => p.wrap_lanes(xij),
-                None => xij,
-            };
-            let vij = sub3(vi, b.gather_vec3(v));
-            let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
-            let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
-            let rho_j = b.gather(|j| self.rho[j]);
-            let s = dot * f32x4::splat(inv_rho_i) / (rho_j * (r2 + f32x4::splat(self.op.eps)));
-            for (a, g) in acc.iter_mut().zip(b.grad) {
-                *a += s * g;
+        self.pairs.with(i, |blocks| {
+            for b in blocks {
+                let xij = sub3(xi, b.gather_vec3a(self.x));
+                let xij = match &self.op.periodic {
+                    Some(p) => p.wrap_lanes(xij),
+                    None => xij,
+                };
+                let vij = sub3(vi, b.gather_vec3(v));
+                let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
+                let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
+                let rho_j = b.gather(|j| self.rho[j]);
+                let s = dot * f32x4::splat(inv_rho_i) / (rho_j * (r2 + f32x4::splat(self.op.eps)));
+                for (a, g) in acc.iter_mut().zip(b.grad) {
+                    *a += s * g;
+                }
             }
-        }
+        });
         lanes_sum(acc) + self.boundary[i] * v[i]
     }
 
@@ -129,21 +131,23 @@ impl System<'_> {
         let xi = splat3(Vec3::from(self.x[i]));
         let inv_rho_i = self.op.coef / self.rho[i];
         let mut m = [[f32x4::ZERO; 3]; 3];
-        for b in self.pairs.of(i) {
-            let xij = sub3(xi, b.gather_vec3a(self.x));
-            let xij = match &self.op.periodic {
-                Some(p) => p.wrap_lanes(xij),
-                None => xij,
-            };
-            let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
-            let s = f32x4::splat(inv_rho_i) / (b.gather(|j| self.rho[j]) * (r2 + f32x4::splat(self.op.eps)));
-            // Column c of ∇W xᵀ is ∇W x_c.
-            for (col, xc) in m.iter_mut().zip(xij) {
-                for (e, g) in col.iter_mut().zip(b.grad) {
-                    *e += s * xc * g;
+        self.pairs.with(i, |blocks| {
+            for b in blocks {
+                let xij = sub3(xi, b.gather_vec3a(self.x));
+                let xij = match &self.op.periodic {
+                    Some(p) => p.wrap_lanes(xij),
+                    None => xij,
+                };
+                let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
+                let s = f32x4::splat(inv_rho_i) / (b.gather(|j| self.rho[j]) * (r2 + f32x4::splat(self.op.eps)));
+                // Column c of ∇W xᵀ is ∇W x_c.
+                for (col, xc) in m.iter_mut().zip(xij) {
+                    for (e, g) in col.iter_mut().zip(b.grad) {
+                        *e += s * xc * g;
+                    }
                 }
             }
-        }
+        });
         let l = Mat3::from_cols(lanes_sum(m[0]), lanes_sum(m[1]), lanes_sum(m[2])) + self.boundary[i];
         Mat3::IDENTITY - self.op.dt * l
     }
@@ -288,7 +292,7 @@ pub(crate) struct ImplicitViscosity {
 /// What one step hands the implicit solve.
 pub(crate) struct StepInput<'a> {
     pub op: ViscousOperator,
-    pub pairs: &'a PairBlocks,
+    pub pairs: Pairs<'a>,
     pub x: &'a [Vec3A],
     pub positions: &'a [Vec3],
     pub rho: &'a [Real],
@@ -344,8 +348,10 @@ impl ImplicitViscosity {
 mod tests {
     use super::*;
     use crate::Aabb;
+    use crate::PairGradients;
     use crate::neighbors::{NeighborLists, UniformGrid};
     use crate::solver::nonpressure::lattice_shear_response;
+    use crate::solver::pair_blocks::{PairBlocks, PairContext};
 
     const R: Real = 0.01;
     const RHO0: Real = 1000.0;
@@ -353,7 +359,7 @@ mod tests {
     const SIDE: usize = 9;
 
     /// The pairs of a cubic lattice, their positions and densities ρ₀ (kg/m³).
-    fn lattice() -> (PairBlocks, Vec<Vec3>, Vec<Vec3A>, CubicSpline) {
+    fn lattice() -> (Lattice, Vec<Vec3>, Vec<Vec3A>, CubicSpline) {
         let kernel = CubicSpline::new(4.0 * R);
         let d = 2.0 * R;
         let side = SIDE as i32;
@@ -371,13 +377,30 @@ mod tests {
         let mass = RHO0 / crate::solver::muller2003::lattice_sum(R, kernel.support(), |r2| kernel.w(r2.sqrt()));
         let x: Vec<Vec3A> = points.iter().map(|&p| p.into()).collect();
         let mut pairs = PairBlocks::default();
-        pairs.lay_out(&lists);
+        pairs.lay_out(&lists, PairGradients::Cached);
         let (offsets, blocks) = pairs.parts_mut();
         for i in 0..points.len() {
             let mine = &mut blocks[offsets[i] as usize..offsets[i + 1] as usize];
             crate::solver::pair_blocks::fill(mine, (i, lists.of(i)), &x, &kernel, mass, None);
         }
-        (pairs, points, x, kernel)
+        (Lattice { pairs, lists, x: x.clone(), kernel, mass }, points, x, kernel)
+    }
+
+    /// The lattice's cached pair blocks and what recomputing them needs.
+    struct Lattice {
+        pairs: PairBlocks,
+        lists: NeighborLists,
+        x: Vec<Vec3A>,
+        kernel: CubicSpline,
+        mass: Real,
+    }
+
+    impl Lattice {
+        fn view(&self) -> Pairs<'_> {
+            let context =
+                PairContext { lists: &self.lists, x: &self.x, kernel: self.kernel, mass: self.mass, periodic: None };
+            self.pairs.view(context)
+        }
     }
 
     fn interior(p: Vec3) -> bool {
@@ -394,7 +417,7 @@ mod tests {
         let nu = 0.05;
         let scaled = nu / lattice_shear_response(&kernel, R);
         let op = ViscousOperator::new(&kernel, (scaled, 0.0), RHO0, 0.01);
-        let system = System { op, pairs: &pairs, x: &x, rho: &rho, boundary: &boundary };
+        let system = System { op, pairs: pairs.view(), x: &x, rho: &rho, boundary: &boundary };
         // v = G x + c: ∇²v = 0, the pairs cancel in mirror pairs on the lattice interior.
         let g = Mat3::from_cols(Vec3::new(1.0, -2.0, 0.5), Vec3::new(3.0, 0.2, -1.0), Vec3::new(-0.7, 0.4, 2.0));
         let linear: Vec<Vec3> = points.iter().map(|&p| g * p + Vec3::new(0.3, -0.1, 2.0)).collect();
@@ -433,7 +456,7 @@ mod tests {
             .collect();
         // Δt ν / Δx² = 1.25: far past the explicit limit 0.1.
         let op = ViscousOperator::new(&kernel, (0.05, 0.0), RHO0, 0.01);
-        let system = System { op, pairs: &pairs, x: &x, rho: &rho, boundary: &boundary };
+        let system = System { op, pairs: pairs.view(), x: &x, rho: &rho, boundary: &boundary };
         let b = random_field(n, 11);
         let mut v = vec![Vec3::ZERO; n];
         let tolerance = 1.0e-4;
@@ -455,7 +478,7 @@ mod tests {
         let n = points.len();
         let (rho, boundary) = (vec![RHO0; n], vec![Mat3::ZERO; n]);
         let op = ViscousOperator::new(&kernel, (1.0e-12, 0.0), RHO0, 0.01);
-        let system = System { op, pairs: &pairs, x: &x, rho: &rho, boundary: &boundary };
+        let system = System { op, pairs: pairs.view(), x: &x, rho: &rho, boundary: &boundary };
         let b = random_field(n, 3);
         // A poor initial guess (the warm start of another step).
         let mut v = random_field(n, 5);

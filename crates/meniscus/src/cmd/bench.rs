@@ -35,6 +35,19 @@ pub struct BenchArgs {
     /// Where the solver runs, instead of the scene's `simulation.device`.
     #[arg(long, value_enum)]
     pub device: Option<super::DeviceArg>,
+    /// DFSPH: keep every pair's m∇Wᵢⱼ for the step or recompute it in each pass, instead of the scene's
+    /// `solver.dfsph.pair_gradients`.
+    #[arg(long, value_enum)]
+    pub pair_gradients: Option<PairGradientsArg>,
+}
+
+/// `--pair-gradients` of `meniscus bench`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum PairGradientsArg {
+    /// Kept for the step (16 bytes per pair).
+    Cached,
+    /// Recomputed in every pass (no per-pair storage beyond the neighbour lists).
+    Recomputed,
 }
 
 /// `--boundary` of `meniscus bench`.
@@ -54,6 +67,12 @@ pub fn run(args: &BenchArgs) -> CommandResult {
         p.boundary = match b {
             BoundaryArg::Particles => meniscus_sph::BoundaryModel::Particles,
             BoundaryArg::VolumeMap => meniscus_sph::BoundaryModel::VolumeMaps(Default::default()),
+        };
+    }
+    if let (Some(g), meniscus_sph::SolverConfig::Dfsph(p)) = (args.pair_gradients, &mut scene.world.solver) {
+        p.pair_gradients = match g {
+            PairGradientsArg::Cached => meniscus_sph::PairGradients::Cached,
+            PairGradientsArg::Recomputed => meniscus_sph::PairGradients::Recomputed,
         };
     }
     let mut probe = meniscus_sph::WorldConfig { device: meniscus_sph::ComputeDevice::Cpu, ..scene.world.clone() };

@@ -14,7 +14,7 @@ impl Dfsph {
     /// wall-friction sum into `wall_friction` (it reads the same vⱼ and m∇Wᵢⱼ; [`NonPressure::compute`]
     /// gives identical values).
     pub(super) fn residual_pass(&mut self, particles: &mut FluidParticles, pass: Solve) -> f64 {
-        let Solve { dt, rho0, divergence, fused } = pass;
+        let Solve { dt, rho0, divergence, fused, pairs } = pass;
         let FluidParticles { positions: x, velocities: v, densities: rho, accelerations, .. } = particles;
         let (x, v, rho) = (&*x, &*v, &*rho);
         let mut residual = std::mem::take(&mut self.residual);
@@ -36,9 +36,8 @@ impl Dfsph {
                 for (k, ((r, delta), a)) in res.iter_mut().zip(ks.iter_mut()).zip(acc.iter_mut()).enumerate() {
                     let i = c * CHUNK + k;
                     let site = this.sites[i];
-                    let blocks = this.pairs.of(i);
                     let vi = v[i];
-                    let fluid_rate = match fused {
+                    let fluid_rate = pairs.with(i, |blocks| match fused {
                         None => pair_blocks::divergence(blocks, v4, vi),
                         Some((terms, x4)) => {
                             let (xi4, vi4) = (splat3(x[i]), splat3(vi));
@@ -49,7 +48,7 @@ impl Dfsph {
                             *a = terms.finish(i, [x[i], vi], fluid, rho, walls, wall);
                             rate
                         }
-                    };
+                    });
                     // Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + Σᵦ ψᵦ (vᵢ − vᵦ)·∇Wᵢᵦ (the SPH continuity equation; vᵦ = 0 for
                     // static boundary particles, the solid's velocity for moving ones: Akinci 2012 eq. 6
                     // differentiated).
@@ -79,12 +78,18 @@ impl Dfsph {
     /// The velocity update of both solves (both [BK17] solvers):
     /// vᵢ −= Δt (Σⱼ (κ̃ᵢ + κ̃ⱼ) m∇Wᵢⱼ + κ̃ᵢ Σᵦ ψᵦ∇Wᵢᵦ), with the increments κ̃ from `k_iter`; adds κ̃ᵢ into the
     /// accumulated `sum`.
-    pub(super) fn velocity_pass(&mut self, particles: &mut FluidParticles, dt: Real, sum: &mut [Real]) {
+    pub(super) fn velocity_pass(
+        &mut self,
+        particles: &mut FluidParticles,
+        (dt, pairs): (Real, Pairs),
+        sum: &mut [Real],
+    ) {
         let mut v_lanes = std::mem::take(&mut self.v_lanes);
         let this = &*self;
         let update = |i: usize, v: &mut Vec3, v4: &mut Vec4| -> Real {
             let ki = this.k_iter[i];
-            let acc = ki * this.sites[i].boundary_grad + pair_blocks::symmetric(this.pairs.of(i), &this.k_iter, ki);
+            let fluid = pairs.with(i, |blocks| pair_blocks::symmetric(blocks, &this.k_iter, ki));
+            let acc = ki * this.sites[i].boundary_grad + fluid;
             *v -= dt * acc;
             *v4 = v.extend(this.sites[i].rho);
             ki
