@@ -298,6 +298,7 @@ struct DfsphSection {
 #[serde(rename_all = "snake_case")]
 enum PairGradientsKey {
     Cached,
+    Compact,
     Recomputed,
 }
 
@@ -365,6 +366,7 @@ impl DfsphSection {
             viscosity_form: self.viscosity_form()?,
             pair_gradients: match self.pair_gradients {
                 Some(PairGradientsKey::Recomputed) => PairGradients::Recomputed,
+                Some(PairGradientsKey::Compact) => PairGradients::Compact,
                 Some(PairGradientsKey::Cached) | None => PairGradients::Cached,
             },
         })

@@ -359,8 +359,14 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
             if p.viscosity_form == meniscus_sph::ViscosityForm::Morris {
                 let _ = writeln!(t, "viscosity_form = \"morris\"");
             }
-            if p.pair_gradients == meniscus_sph::PairGradients::Recomputed {
-                let _ = writeln!(t, "pair_gradients = \"recomputed\"");
+            match p.pair_gradients {
+                meniscus_sph::PairGradients::Cached => {}
+                meniscus_sph::PairGradients::Compact => {
+                    let _ = writeln!(t, "pair_gradients = \"compact\"");
+                }
+                meniscus_sph::PairGradients::Recomputed => {
+                    let _ = writeln!(t, "pair_gradients = \"recomputed\"");
+                }
             }
         }
         SolverConfig::Flip(p) => {

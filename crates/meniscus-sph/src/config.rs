@@ -190,6 +190,9 @@ pub enum PairGradients {
     /// particle in a dam break): the pair passes of the solves only load them.
     #[default]
     Cached,
+    /// One gradient factor per pair (4 bytes): every pass rebuilds m∇Wᵢⱼ from it, the neighbour lists and the
+    /// positions (the same arithmetic).
+    Compact,
     /// Nothing beyond the neighbour lists: every pass recomputes m∇Wᵢⱼ from the positions (the same arithmetic).
     Recomputed,
 }

@@ -197,24 +197,26 @@ impl CubicSpline {
     /// values up to rounding, without branches (both pieces are evaluated and selected per lane).
     #[inline]
     pub fn w_and_grad_x4(&self, d: [f32x4; 3]) -> (f32x4, [f32x4; 3]) {
-        let [dx, dy, dz] = d;
-        let len = (dx * dx + dy * dy + dz * dz).sqrt();
-        let q = len * self.inv_h;
+        let (w, scale) = self.w_and_grad_scale_x4(d);
+        (w, d.map(|c| scale * c))
+    }
+
+    /// [`Self::w_and_grad_x4`] with the gradient as its factor: ∇W = `scale` · d (1/m⁵).
+    #[inline(always)]
+    pub fn w_and_grad_scale_x4(&self, d: [f32x4; 3]) -> (f32x4, f32x4) {
+        let q = self.q_x4(d);
         let (one, zero) = (f32x4::ONE, f32x4::ZERO);
-        let inv_len = len.cmp_gt(f32x4::splat(1.0e-9 * self.h)).blend(one / len, zero);
         let f = (one - q).max(zero);
         let inner = q.cmp_le(f32x4::HALF);
         let q2 = q * q;
         let six = f32x4::splat(6.0);
         let w = inner.blend(six * q2 * q - six * q2 + one, f32x4::splat(2.0) * f * f * f) * self.k;
-        let dw = inner.blend(q * (f32x4::splat(3.0) * q - f32x4::splat(2.0)), zero - f * f);
-        let scale = dw * (self.l * self.inv_h) * inv_len;
-        (w, [scale * dx, scale * dy, scale * dz])
+        (w, self.grad_scale_x4(d))
     }
 
-    /// The gradient of [`Self::w_and_grad_x4`] alone, with the same arithmetic (bit-identical lanes).
+    /// The factor of [`Self::w_and_grad_scale_x4`] alone (the same lanes, bit for bit).
     #[inline(always)]
-    pub fn grad_x4(&self, d: [f32x4; 3]) -> [f32x4; 3] {
+    pub fn grad_scale_x4(&self, d: [f32x4; 3]) -> f32x4 {
         let [dx, dy, dz] = d;
         let len = (dx * dx + dy * dy + dz * dz).sqrt();
         let q = len * self.inv_h;
@@ -223,8 +225,13 @@ impl CubicSpline {
         let f = (one - q).max(zero);
         let inner = q.cmp_le(f32x4::HALF);
         let dw = inner.blend(q * (f32x4::splat(3.0) * q - f32x4::splat(2.0)), zero - f * f);
-        let scale = dw * (self.l * self.inv_h) * inv_len;
-        [scale * dx, scale * dy, scale * dz]
+        dw * (self.l * self.inv_h) * inv_len
+    }
+
+    /// q = |d| / h for four displacements.
+    #[inline(always)]
+    fn q_x4(&self, [dx, dy, dz]: [f32x4; 3]) -> f32x4 {
+        (dx * dx + dy * dy + dz * dz).sqrt() * self.inv_h
     }
 
     /// [`Self::w`] for four distances `r` (m) at once.

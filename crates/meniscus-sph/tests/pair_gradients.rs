@@ -1,6 +1,7 @@
-//! `solver.dfsph.pair_gradients = "recomputed"` (no per-pair storage: every pass rebuilds m∇Wᵢⱼ from the
-//! positions) gives bit-for-bit the run the default cached pairs give: through the fused and the separate
-//! non-pressure pass, XSPH, no-slip walls, the implicit viscosity, periodic axes and a moving solid.
+//! `solver.dfsph.pair_gradients = "compact"` (one gradient factor per pair) and `"recomputed"` (no per-pair
+//! storage: every pass rebuilds m∇Wᵢⱼ from the positions) give bit-for-bit the run cached pairs give: through
+//! the fused and the separate non-pressure pass, XSPH, no-slip walls, the implicit viscosity, periodic axes and a
+//! moving solid.
 
 mod common;
 
@@ -32,21 +33,24 @@ fn check_identical(config: WorldConfig, steps: usize) {
         let fields = [bits(&p.positions), bits(&p.velocities), scalars(&p.densities), scalars(&p.pressures)];
         (reports, fields, world.time())
     };
-    let (cached, recomputed) = (run(PairGradients::Cached), run(PairGradients::Recomputed));
+    let cached = run(PairGradients::Cached);
     assert!(cached.2 > 0.0);
-    assert_eq!(cached.0, recomputed.0, "step reports differ");
-    for (k, (a, b)) in cached.1.iter().zip(&recomputed.1).enumerate() {
-        assert!(a == b, "field {k} (positions, velocities, densities, pressures) differs");
+    for mode in [PairGradients::Compact, PairGradients::Recomputed] {
+        let other = run(mode);
+        assert_eq!(cached.0, other.0, "{mode:?}: step reports differ");
+        for (k, (a, b)) in cached.1.iter().zip(&other.1).enumerate() {
+            assert!(a == b, "{mode:?}: field {k} (positions, velocities, densities, pressures) differs");
+        }
     }
 }
 
 #[test]
-fn recomputed_pairs_give_the_cached_run_with_no_slip_walls() {
+fn rebuilt_pairs_give_the_cached_run_with_no_slip_walls() {
     check_identical(with_params(column(), |p| p.boundary_viscosity = 1.0e-6), 60);
 }
 
 #[test]
-fn recomputed_pairs_give_the_cached_run_without_the_divergence_solve_and_with_xsph() {
+fn rebuilt_pairs_give_the_cached_run_without_the_divergence_solve_and_with_xsph() {
     check_identical(
         with_params(column(), |p| {
             p.divergence_solve = false;
@@ -58,7 +62,7 @@ fn recomputed_pairs_give_the_cached_run_without_the_divergence_solve_and_with_xs
 }
 
 #[test]
-fn recomputed_pairs_give_the_cached_run_with_implicit_viscosity_across_a_periodic_axis() {
+fn rebuilt_pairs_give_the_cached_run_with_implicit_viscosity_across_a_periodic_axis() {
     let mut config = with_params(column(), |p| {
         p.viscosity_solver = ViscositySolver::IMPLICIT;
         p.boundary_viscosity = 0.05;
@@ -69,7 +73,7 @@ fn recomputed_pairs_give_the_cached_run_with_implicit_viscosity_across_a_periodi
 }
 
 #[test]
-fn recomputed_pairs_give_the_cached_run_with_a_moving_paddle() {
+fn rebuilt_pairs_give_the_cached_run_with_a_moving_paddle() {
     let mut config = column();
     let paddle = Motion::Oscillation { amplitude: Vec3::new(0.03, 0.0, 0.0), frequency: 2.0, phase: 0.0 };
     config.solids.push(Solid {

@@ -409,6 +409,11 @@ fn the_pair_gradients_key_is_read_checked_and_written_back() {
     let scene = parse_scene(&lean, "good.toml", "good", None).unwrap();
     let native = crate::scene_write::scene_to_native(&scene, "good");
     assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
+    let compact = dfsph("pair_gradients = \"compact\"");
+    assert_eq!(mode_of(&compact), meniscus_sph::PairGradients::Compact);
+    let scene = parse_scene(&compact, "good.toml", "good", None).unwrap();
+    let native = crate::scene_write::scene_to_native(&scene, "good");
+    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
     let e = error_of(&dfsph("pair_gradients = \"none\""));
     assert!(e.contains("pair_gradients") && e.contains("recomputed"), "{e}");
 }

@@ -32,7 +32,7 @@ use crate::neighbors::NeighborLists;
 use crate::particles::{FluidParticles, permute_into, retain_by_mask};
 use crate::periodic::Periodicity;
 use crate::rigid::coupling::{CouplingInput, FluidState, Impulses, advance_bodies, fluid_impulses, friction_impulses};
-use crate::{DfsphParams, DfsphState, Real, SolverState, Vec3, ViscosityForm, ViscositySolver};
+use crate::{DfsphParams, DfsphState, PairGradients, Real, SolverState, Vec3, ViscosityForm, ViscositySolver};
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 use wide::f32x4;
@@ -214,9 +214,12 @@ impl Dfsph {
         let boundary = &self.boundary;
         let moving = &self.moving;
         let h = kernel.support();
-        let particle = |i: usize, site: &mut Site, warm: &mut [Vec3; 2], mine: &mut [PairBlock]| {
+        let particle = |i: usize,
+                        (site, warm): (&mut Site, &mut [Vec3; 2]),
+                        mine: &mut [PairBlock],
+                        scales: Option<&mut [f32x4]>| {
             let xi = x[i];
-            let fluid = pair_blocks::fill(mine, (i, lists.of(i)), x_lanes, kernel, m, periodic.as_ref());
+            let fluid = pair_blocks::fill(mine, (i, lists.of(i)), x_lanes, (kernel, m), periodic.as_ref(), scales);
             let (mut rho, grad_sum, grad_sq) = (m * kernel.w_zero() + fluid.density, fluid.grad_sum, fluid.grad_sq);
             // Fluid→boundary sums, found at every step (container walls from their tables or lattice, other
             // static boundary particles in their grid): their whole contribution to the solves is ρ and
@@ -254,20 +257,36 @@ impl Dfsph {
             let (av, ap) = (fv * (kappa_v[i] * bgrad + sv), fp * (kappa[i] * bgrad + sp));
             *warm = [av, ap];
         };
-        if self.pairs.is_cached() {
-            let (offsets, blocks) = self.pairs.parts_mut();
-            for_each_with_pairs(offsets, &mut self.sites, &mut self.warm_acc, blocks, &|first, sites, warm, blocks| {
-                let base = offsets[first] as usize;
-                for (k, (site, warm)) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
-                    let i = first + k;
-                    particle(i, site, warm, &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base]);
-                }
-            });
-        } else {
-            // The same blocks on the stack, dropped after the particle (as [`pair_blocks::Pairs::with`] does).
-            self.sites.par_iter_mut().zip(self.warm_acc.par_iter_mut()).enumerate().for_each(|(i, (site, warm))| {
-                pair_blocks::with_scratch(lists.of(i).len(), |mine| particle(i, site, warm, mine));
-            });
+        let (sites, warm_acc) = (&mut self.sites, &mut self.warm_acc);
+        match self.pairs.mode() {
+            PairGradients::Cached => {
+                let (offsets, blocks) = self.pairs.parts_mut();
+                for_each_with_pairs(offsets, sites, warm_acc, blocks, &|first, sites, warm, blocks| {
+                    let base = offsets[first] as usize;
+                    for (k, per) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
+                        let i = first + k;
+                        let mine = &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base];
+                        particle(i, per, mine, None);
+                    }
+                });
+            }
+            PairGradients::Compact => {
+                // The blocks on the stack, each pair's gradient factor kept (see [`pair_blocks::Pairs::with`]).
+                let (offsets, scales) = self.pairs.scales_mut();
+                for_each_with_pairs(offsets, sites, warm_acc, scales, &|first, sites, warm, scales| {
+                    let base = offsets[first] as usize;
+                    for (k, per) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
+                        let i = first + k;
+                        let mine = &mut scales[offsets[i] as usize - base..offsets[i + 1] as usize - base];
+                        pair_blocks::with_scratch(lists.of(i).len(), |blocks| particle(i, per, blocks, Some(mine)));
+                    }
+                });
+            }
+            PairGradients::Recomputed => {
+                sites.par_iter_mut().zip(warm_acc.par_iter_mut()).enumerate().for_each(|(i, per)| {
+                    pair_blocks::with_scratch(lists.of(i).len(), |blocks| particle(i, per, blocks, None));
+                });
+            }
         }
         particles.densities.par_iter_mut().zip(self.sites.par_iter()).for_each(|(d, s)| *d = s.rho);
     }

@@ -135,11 +135,9 @@ impl NonPressure {
                     let (xi, vi) = (x[i], v[i]);
                     let (xi4, vi4) = (splat3(xi), splat3(vi));
                     let mut fluid = [f32x4::ZERO; 3];
-                    pairs.with(i, |blocks| {
-                        for b in blocks {
-                            let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
-                            terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], b.gather(|j| rho[j]));
-                        }
+                    pairs.for_each(i, |b| {
+                        let (xj, vj) = (b.gather_vec3(x), b.gather_vec3(v));
+                        terms.add_pair(&mut fluid, b, [sub3(xi4, xj), sub3(vi4, vj)], b.gather(|j| rho[j]));
                     });
                     *a = terms.finish(i, [xi, vi], fluid, rho, walls, wall);
                 }

@@ -63,22 +63,25 @@ impl PairBlock {
     }
 }
 
-/// Blocks one particle's recomputed pairs may take on the stack (64 neighbours); more go to the heap.
+/// Blocks one particle's rebuilt pairs may take on the stack (64 neighbours); more go to the heap.
 const STACK_BLOCKS: usize = 16;
 
-/// The per-step pair blocks of every particle, in the particle order of the neighbour lists; with
-/// [`PairGradients::Recomputed`] none are stored and [`Pairs::with`] rebuilds each particle's on the stack.
+/// The per-step fluid pairs of every particle, in the particle order of the neighbour lists, as
+/// [`PairGradients`] says: whole blocks, one gradient factor per pair (the blocks rebuilt from it, the
+/// neighbour lists and the positions in each pass), or nothing (rebuilt from the kernel in each pass).
 #[derive(Debug, Default)]
 pub(crate) struct PairBlocks {
-    /// Particle i's blocks are `blocks[offsets[i]..offsets[i + 1]]`.
+    /// Particle i's blocks (or factors) are `[offsets[i]..offsets[i + 1]]`.
     offsets: Vec<u32>,
+    /// [`PairGradients::Cached`]: the blocks.
     blocks: Vec<PairBlock>,
-    /// Blocks are kept for the step (else recomputed in every pass).
-    cached: bool,
+    /// [`PairGradients::Compact`]: each pair's factor s with m∇Wᵢⱼ = (s (xᵢ − xⱼ)) m (1/m⁵).
+    scales: Vec<f32x4>,
+    mode: PairGradients,
 }
 
-/// What recomputing a particle's blocks needs besides the neighbour lists: the positions as 16-byte vectors,
-/// the kernel, the particle mass (kg) and the periodic axes.
+/// What rebuilding a particle's blocks needs besides the stored part: the neighbour lists, the positions as
+/// 16-byte vectors, the kernel, the particle mass (kg) and the periodic axes.
 #[derive(Clone, Copy)]
 pub(crate) struct PairContext<'a> {
     pub lists: &'a NeighborLists,
@@ -88,26 +91,74 @@ pub(crate) struct PairContext<'a> {
     pub periodic: Option<Periodicity>,
 }
 
-/// Every particle's pair blocks for one pass, cached or recomputed.
+/// Every particle's pair blocks for one pass, whichever way they are kept.
 #[derive(Clone, Copy)]
 pub(crate) struct Pairs<'a> {
-    cached: Option<&'a PairBlocks>,
+    store: &'a PairBlocks,
     context: PairContext<'a>,
 }
 
-impl Pairs<'_> {
-    /// `f` of particle i's blocks: the cached ones, or the same values recomputed by [`fill`].
-    #[inline]
-    pub(crate) fn with<R>(&self, i: usize, f: impl FnOnce(&[PairBlock]) -> R) -> R {
-        if let Some(cache) = self.cached {
-            return f(cache.of(i));
+impl<'a> Pairs<'a> {
+    /// Calls `f` on each of particle i's blocks: the cached ones, or the same values (bit for bit) rebuilt one
+    /// at a time.
+    #[inline(always)]
+    pub(crate) fn for_each(&self, i: usize, mut f: impl FnMut(&PairBlock)) {
+        let store = self.store;
+        if store.mode == PairGradients::Cached {
+            store.of(i).iter().for_each(f);
+            return;
         }
         let PairContext { lists, x, kernel, mass, periodic } = self.context;
         let js = lists.of(i);
-        with_scratch(js.len(), |blocks| {
-            fill_gradients(blocks, (i, js), x, &kernel, mass, periodic.as_ref());
-            f(blocks)
-        })
+        let periodic = periodic.as_ref();
+        let xi = splat3(x[i].into());
+        let far = 2.0 * kernel.support();
+        if store.mode == PairGradients::Compact {
+            let scales = &store.scales[store.offsets[i] as usize..store.offsets[i + 1] as usize];
+            for (chunk, &scale) in js.chunks(LANES).zip(scales) {
+                let (j, d) = pair_lanes(chunk, (i, xi), x, far, periodic);
+                f(&PairBlock { j, grad: d.map(|c| scale * c).map(|c| c * mass) });
+            }
+        } else {
+            for chunk in js.chunks(LANES) {
+                let (j, d) = pair_lanes(chunk, (i, xi), x, far, periodic);
+                let scale = kernel.grad_scale_x4(d);
+                f(&PairBlock { j, grad: d.map(|c| scale * c).map(|c| c * mass) });
+            }
+        }
+    }
+
+    /// Particle i's blocks, for the sweeps.
+    #[inline(always)]
+    pub(crate) fn of(&self, i: usize) -> PairsOf<'_, 'a> {
+        PairsOf { pairs: self, i }
+    }
+}
+
+/// One particle's blocks of [`Pairs`].
+#[derive(Clone, Copy)]
+pub(crate) struct PairsOf<'p, 'a> {
+    pairs: &'p Pairs<'a>,
+    i: usize,
+}
+
+/// Something whose pair blocks a sweep visits in order: a slice of blocks, or one particle's [`Pairs`].
+pub(crate) trait Blocks {
+    /// Calls `f` on each block, in order.
+    fn each(&self, f: impl FnMut(&PairBlock));
+}
+
+impl Blocks for [PairBlock] {
+    #[inline(always)]
+    fn each(&self, f: impl FnMut(&PairBlock)) {
+        self.iter().for_each(f);
+    }
+}
+
+impl Blocks for PairsOf<'_, '_> {
+    #[inline(always)]
+    fn each(&self, f: impl FnMut(&PairBlock)) {
+        self.pairs.for_each(self.i, f);
     }
 }
 
@@ -128,13 +179,18 @@ pub(crate) fn with_scratch<R>(pairs: usize, f: impl FnOnce(&mut [PairBlock]) -> 
 }
 
 impl PairBlocks {
-    /// Sizes the blocks for `lists` (their contents are filled by [`fill`]); reuses the buffers, so once
-    /// grown it allocates nothing. With [`PairGradients::Recomputed`] it holds nothing (and frees what it held).
+    /// Sizes the storage of `mode` for `lists` (filled by [`fill`]) and frees the others'; reuses the buffers, so
+    /// once grown it allocates nothing.
     pub(crate) fn lay_out(&mut self, lists: &NeighborLists, mode: PairGradients) {
-        self.cached = mode == PairGradients::Cached;
-        if !self.cached {
-            self.offsets = Vec::new();
+        self.mode = mode;
+        if mode != PairGradients::Cached {
             self.blocks = Vec::new();
+        }
+        if mode != PairGradients::Compact {
+            self.scales = Vec::new();
+        }
+        if mode == PairGradients::Recomputed {
+            self.offsets = Vec::new();
             return;
         }
         let n = lists.offsets().len().saturating_sub(1);
@@ -146,20 +202,23 @@ impl PairBlocks {
             self.offsets.push(total);
         }
         debug_assert_eq!(self.offsets.len(), n + 1);
-        self.blocks.resize(total as usize, PairBlock::default());
+        match mode {
+            PairGradients::Cached => self.blocks.resize(total as usize, PairBlock::default()),
+            _ => self.scales.resize(total as usize, f32x4::ZERO),
+        }
     }
 
-    /// Whether the blocks are stored (else [`Self::view`] recomputes them).
-    pub(crate) fn is_cached(&self) -> bool {
-        self.cached
+    /// How the pairs are kept.
+    pub(crate) fn mode(&self) -> PairGradients {
+        self.mode
     }
 
-    /// The pairs of this step for the passes: these blocks, or (not cached) recomputed from `context`.
+    /// The pairs of this step for the passes, rebuilt from `context` where they are not cached.
     pub(crate) fn view<'a>(&'a self, context: PairContext<'a>) -> Pairs<'a> {
-        Pairs { cached: self.cached.then_some(self), context }
+        Pairs { store: self, context }
     }
 
-    /// Particle i's blocks.
+    /// Particle i's blocks (cached mode).
     #[inline]
     pub(crate) fn of(&self, i: usize) -> &[PairBlock] {
         &self.blocks[self.offsets[i] as usize..self.offsets[i + 1] as usize]
@@ -168,6 +227,11 @@ impl PairBlocks {
     /// The block offsets and all blocks, writable (for [`super::chunked::for_each_with_pairs`]).
     pub(crate) fn parts_mut(&mut self) -> (&[u32], &mut [PairBlock]) {
         (&self.offsets, &mut self.blocks)
+    }
+
+    /// The block offsets and all factors, writable (compact mode).
+    pub(crate) fn scales_mut(&mut self) -> (&[u32], &mut [f32x4]) {
+        (&self.offsets, &mut self.scales)
     }
 }
 
@@ -182,46 +246,68 @@ pub(crate) struct FluidSums {
     pub grad_sq: Real,
 }
 
+/// The neighbour indices of one block `chunk` (≤ 4) of particle i, at `xi` (lanes), and the lanes of xᵢ − xⱼ
+/// (minimum images with `periodic`); an unused lane is i itself at distance `far`.
+#[inline(always)]
+fn pair_lanes(
+    chunk: &[u32],
+    (i, xi): (usize, [f32x4; 3]),
+    x: &[Vec3A],
+    far: Real,
+    periodic: Option<&Periodicity>,
+) -> ([u32; LANES], [f32x4; 3]) {
+    let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
+        // A full block: the neighbours' positions gathered into lanes (four aligned loads and a transpose).
+        let [a, b, c, e] = j.map(|j| f32x4::new(x[j as usize].extend(0.0).to_array()));
+        let [xx, xy, xz, _] = f32x4::transpose([a, b, c, e]);
+        (j, sub3(xi, [xx, xy, xz]))
+    } else {
+        let xs = Vec3A::from(lanes_first(xi));
+        let mut j = [i as u32; LANES];
+        let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
+        for (k, &jk) in chunk.iter().enumerate() {
+            let r = xs - x[jk as usize];
+            j[k] = jk;
+            (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
+        }
+        (j, d.map(f32x4::new))
+    };
+    match periodic {
+        Some(p) => (j, p.wrap_lanes(d)),
+        None => (j, d),
+    }
+}
+
+/// The vector in the first lane of each component.
+#[inline(always)]
+fn lanes_first(v: [f32x4; 3]) -> Vec3 {
+    Vec3::new(v[0].to_array()[0], v[1].to_array()[0], v[2].to_array()[0])
+}
+
 /// Writes particle `i`'s blocks (`blocks`, ⌈|js|/4⌉ of them) from its neighbours `js` at positions `x`, with
-/// particle mass `m` (kg), and returns their density and gradient sums. With `periodic`, each xᵢ − xⱼ is the
-/// minimum image.
+/// particle mass `m` (kg), and returns their density and gradient sums; with `scales`, also each pair's
+/// gradient factor (for [`PairGradients::Compact`]). With `periodic`, each xᵢ − xⱼ is the minimum image.
 #[inline]
 pub(crate) fn fill(
     blocks: &mut [PairBlock],
     (i, js): (usize, &[u32]),
     x: &[Vec3A],
-    kernel: &CubicSpline,
-    m: Real,
+    (kernel, m): (&CubicSpline, Real),
     periodic: Option<&Periodicity>,
+    mut scales: Option<&mut [f32x4]>,
 ) -> FluidSums {
-    let xi = x[i];
     // An unused lane sits at twice the support: W = ∇W = 0 there.
     let far = 2.0 * kernel.support();
     let (mut rho, mut sq) = (f32x4::ZERO, f32x4::ZERO);
     let mut sum = [f32x4::ZERO; 3];
-    let xi_lanes = splat3(xi.into());
-    for (block, chunk) in blocks.iter_mut().zip(js.chunks(LANES)) {
-        let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
-            // A full block: the neighbours' positions gathered into lanes.
-            block.j = j;
-            let xj = block.gather_vec3a(x);
-            (j, sub3(xi_lanes, xj))
-        } else {
-            let mut j = [i as u32; LANES];
-            let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
-            for (k, &jk) in chunk.iter().enumerate() {
-                let r = xi - x[jk as usize];
-                j[k] = jk;
-                (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
-            }
-            (j, d.map(f32x4::new))
-        };
-        let d = match periodic {
-            Some(p) => p.wrap_lanes(d),
-            None => d,
-        };
-        let (w, g) = kernel.w_and_grad_x4(d);
-        let grad = g.map(|c| c * m);
+    let xi = splat3(x[i].into());
+    for (k, (block, chunk)) in blocks.iter_mut().zip(js.chunks(LANES)).enumerate() {
+        let (j, d) = pair_lanes(chunk, (i, xi), x, far, periodic);
+        let (w, scale) = kernel.w_and_grad_scale_x4(d);
+        if let Some(s) = scales.as_deref_mut() {
+            s[k] = scale;
+        }
+        let grad = d.map(|c| scale * c).map(|c| c * m);
         rho += w;
         for (s, c) in sum.iter_mut().zip(grad) {
             *s += c;
@@ -232,46 +318,10 @@ pub(crate) fn fill(
     FluidSums { density: m * rho.reduce_add(), grad_sum: lanes_sum(sum), grad_sq: sq.reduce_add() }
 }
 
-/// The blocks of [`fill`] without its sums (the same m∇Wᵢⱼ, bit for bit), for the passes that recompute them.
-#[inline(always)]
-fn fill_gradients(
-    blocks: &mut [PairBlock],
-    (i, js): (usize, &[u32]),
-    x: &[Vec3A],
-    kernel: &CubicSpline,
-    m: Real,
-    periodic: Option<&Periodicity>,
-) {
-    let xi = x[i];
-    let far = 2.0 * kernel.support();
-    let xi_lanes = splat3(xi.into());
-    for (block, chunk) in blocks.iter_mut().zip(js.chunks(LANES)) {
-        let (j, d) = if let Ok(&j) = <&[u32; LANES]>::try_from(chunk) {
-            block.j = j;
-            let xj = block.gather_vec3a(x);
-            (j, sub3(xi_lanes, xj))
-        } else {
-            let mut j = [i as u32; LANES];
-            let mut d = [[far; LANES], [0.0; LANES], [0.0; LANES]];
-            for (k, &jk) in chunk.iter().enumerate() {
-                let r = xi - x[jk as usize];
-                j[k] = jk;
-                (d[0][k], d[1][k], d[2][k]) = (r.x, r.y, r.z);
-            }
-            (j, d.map(f32x4::new))
-        };
-        let d = match periodic {
-            Some(p) => p.wrap_lanes(d),
-            None => d,
-        };
-        *block = PairBlock { j, grad: kernel.grad_x4(d).map(|c| c * m) };
-    }
-}
-
 /// Σⱼ (vᵢ − vⱼ)·m∇Wᵢⱼ over `blocks` (kg/(m³ s)): the fluid part of the SPH continuity equation. `v`: the
 /// velocities in x, y, z (their w is not read).
 #[inline]
-pub(crate) fn divergence(blocks: &[PairBlock], v: &[Vec4], vi: Vec3) -> Real {
+pub(crate) fn divergence(blocks: &(impl Blocks + ?Sized), v: &[Vec4], vi: Vec3) -> Real {
     divergence_with(blocks, v, splat3(vi), |_, _, _| {})
 }
 
@@ -279,32 +329,32 @@ pub(crate) fn divergence(blocks: &[PairBlock], v: &[Vec4], vi: Vec3) -> Real {
 /// block in the same sweep (for terms that need the same relative velocities, or a field kept in w).
 #[inline]
 pub(crate) fn divergence_with(
-    blocks: &[PairBlock],
+    blocks: &(impl Blocks + ?Sized),
     v: &[Vec4],
     vi: [f32x4; 3],
     mut also: impl FnMut(&PairBlock, [f32x4; 3], f32x4),
 ) -> Real {
     let mut acc = f32x4::ZERO;
-    for b in blocks {
+    blocks.each(|b| {
         let [vx, vy, vz, w] = b.gather_vec4(v);
         let vij = sub3(vi, [vx, vy, vz]);
         acc += b.dot(vij);
         also(b, vij, w);
-    }
+    });
     acc.reduce_add()
 }
 
 /// Σⱼ (kᵢ + kⱼ) m∇Wᵢⱼ over `blocks`: the symmetric pressure sum, for any per-particle stiffness `k`.
 #[inline]
-pub(crate) fn symmetric(blocks: &[PairBlock], k: &[Real], ki: Real) -> Vec3 {
+pub(crate) fn symmetric(blocks: &(impl Blocks + ?Sized), k: &[Real], ki: Real) -> Vec3 {
     let ki = f32x4::splat(ki);
     let mut acc = [f32x4::ZERO; 3];
-    for b in blocks {
+    blocks.each(|b| {
         let c = ki + b.gather(|j| k[j]);
         for (a, g) in acc.iter_mut().zip(b.grad) {
             *a += c * g;
         }
-    }
+    });
     lanes_sum(acc)
 }
 
@@ -368,7 +418,7 @@ mod tests {
         let offsets = offsets.to_vec();
         for i in 0..points.len() {
             let mine = &mut all[offsets[i] as usize..offsets[i + 1] as usize];
-            sums.push(fill(mine, (i, lists.of(i)), &lanes(&points), &kernel, 0.125, None));
+            sums.push(fill(mine, (i, lists.of(i)), &lanes(&points), (&kernel, 0.125), None, None));
         }
         (points, lists, blocks, sums, kernel)
     }

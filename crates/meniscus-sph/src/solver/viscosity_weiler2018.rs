@@ -100,21 +100,19 @@ impl System<'_> {
         let (xi, vi) = (splat3(Vec3::from(self.x[i])), splat3(v[i]));
         let inv_rho_i = self.op.coef / self.rho[i];
         let mut acc = [f32x4::ZERO; 3];
-        self.pairs.with(i, |blocks| {
-            for b in blocks {
-                let xij = sub3(xi, b.gather_vec3a(self.x));
-                let xij = match &self.op.periodic {
-                    Some(p) => p.wrap_lanes(xij),
-                    None => xij,
-                };
-                let vij = sub3(vi, b.gather_vec3(v));
-                let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
-                let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
-                let rho_j = b.gather(|j| self.rho[j]);
-                let s = dot * f32x4::splat(inv_rho_i) / (rho_j * (r2 + f32x4::splat(self.op.eps)));
-                for (a, g) in acc.iter_mut().zip(b.grad) {
-                    *a += s * g;
-                }
+        self.pairs.for_each(i, |b| {
+            let xij = sub3(xi, b.gather_vec3a(self.x));
+            let xij = match &self.op.periodic {
+                Some(p) => p.wrap_lanes(xij),
+                None => xij,
+            };
+            let vij = sub3(vi, b.gather_vec3(v));
+            let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
+            let dot = vij[0] * xij[0] + vij[1] * xij[1] + vij[2] * xij[2];
+            let rho_j = b.gather(|j| self.rho[j]);
+            let s = dot * f32x4::splat(inv_rho_i) / (rho_j * (r2 + f32x4::splat(self.op.eps)));
+            for (a, g) in acc.iter_mut().zip(b.grad) {
+                *a += s * g;
             }
         });
         lanes_sum(acc) + self.boundary[i] * v[i]
@@ -131,20 +129,18 @@ impl System<'_> {
         let xi = splat3(Vec3::from(self.x[i]));
         let inv_rho_i = self.op.coef / self.rho[i];
         let mut m = [[f32x4::ZERO; 3]; 3];
-        self.pairs.with(i, |blocks| {
-            for b in blocks {
-                let xij = sub3(xi, b.gather_vec3a(self.x));
-                let xij = match &self.op.periodic {
-                    Some(p) => p.wrap_lanes(xij),
-                    None => xij,
-                };
-                let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
-                let s = f32x4::splat(inv_rho_i) / (b.gather(|j| self.rho[j]) * (r2 + f32x4::splat(self.op.eps)));
-                // Column c of ∇W xᵀ is ∇W x_c.
-                for (col, xc) in m.iter_mut().zip(xij) {
-                    for (e, g) in col.iter_mut().zip(b.grad) {
-                        *e += s * xc * g;
-                    }
+        self.pairs.for_each(i, |b| {
+            let xij = sub3(xi, b.gather_vec3a(self.x));
+            let xij = match &self.op.periodic {
+                Some(p) => p.wrap_lanes(xij),
+                None => xij,
+            };
+            let r2 = xij[0] * xij[0] + xij[1] * xij[1] + xij[2] * xij[2];
+            let s = f32x4::splat(inv_rho_i) / (b.gather(|j| self.rho[j]) * (r2 + f32x4::splat(self.op.eps)));
+            // Column c of ∇W xᵀ is ∇W x_c.
+            for (col, xc) in m.iter_mut().zip(xij) {
+                for (e, g) in col.iter_mut().zip(b.grad) {
+                    *e += s * xc * g;
                 }
             }
         });
@@ -381,7 +377,7 @@ mod tests {
         let (offsets, blocks) = pairs.parts_mut();
         for i in 0..points.len() {
             let mine = &mut blocks[offsets[i] as usize..offsets[i + 1] as usize];
-            crate::solver::pair_blocks::fill(mine, (i, lists.of(i)), &x, &kernel, mass, None);
+            crate::solver::pair_blocks::fill(mine, (i, lists.of(i)), &x, (&kernel, mass), None, None);
         }
         (Lattice { pairs, lists, x: x.clone(), kernel, mass }, points, x, kernel)
     }

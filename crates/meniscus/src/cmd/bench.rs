@@ -46,6 +46,8 @@ pub struct BenchArgs {
 pub enum PairGradientsArg {
     /// Kept for the step (16 bytes per pair).
     Cached,
+    /// One gradient factor per pair (4 bytes), the gradient rebuilt from the positions in every pass.
+    Compact,
     /// Recomputed in every pass (no per-pair storage beyond the neighbour lists).
     Recomputed,
 }
@@ -72,6 +74,7 @@ pub fn run(args: &BenchArgs) -> CommandResult {
     if let (Some(g), meniscus_sph::SolverConfig::Dfsph(p)) = (args.pair_gradients, &mut scene.world.solver) {
         p.pair_gradients = match g {
             PairGradientsArg::Cached => meniscus_sph::PairGradients::Cached,
+            PairGradientsArg::Compact => meniscus_sph::PairGradients::Compact,
             PairGradientsArg::Recomputed => meniscus_sph::PairGradients::Recomputed,
         };
     }

@@ -37,18 +37,19 @@ impl Dfsph {
                     let i = c * CHUNK + k;
                     let site = this.sites[i];
                     let vi = v[i];
-                    let fluid_rate = pairs.with(i, |blocks| match fused {
-                        None => pair_blocks::divergence(blocks, v4, vi),
+                    let blocks = pairs.of(i);
+                    let fluid_rate = match fused {
+                        None => pair_blocks::divergence(&blocks, v4, vi),
                         Some((terms, x4)) => {
                             let (xi4, vi4) = (splat3(x[i]), splat3(vi));
                             let mut fluid = [f32x4::ZERO; 3];
-                            let rate = pair_blocks::divergence_with(blocks, v4, vi4, |b, vij, rho_j| {
+                            let rate = pair_blocks::divergence_with(&blocks, v4, vi4, |b, vij, rho_j| {
                                 terms.add_pair(&mut fluid, b, [sub3(xi4, b.gather_vec3a(x4)), vij], rho_j);
                             });
                             *a = terms.finish(i, [x[i], vi], fluid, rho, walls, wall);
                             rate
                         }
-                    });
+                    };
                     // Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + Σᵦ ψᵦ (vᵢ − vᵦ)·∇Wᵢᵦ (the SPH continuity equation; vᵦ = 0 for
                     // static boundary particles, the solid's velocity for moving ones: Akinci 2012 eq. 6
                     // differentiated).
@@ -88,7 +89,7 @@ impl Dfsph {
         let this = &*self;
         let update = |i: usize, v: &mut Vec3, v4: &mut Vec4| -> Real {
             let ki = this.k_iter[i];
-            let fluid = pairs.with(i, |blocks| pair_blocks::symmetric(blocks, &this.k_iter, ki));
+            let fluid = pair_blocks::symmetric(&pairs.of(i), &this.k_iter, ki);
             let acc = ki * this.sites[i].boundary_grad + fluid;
             *v -= dt * acc;
             *v4 = v.extend(this.sites[i].rho);
