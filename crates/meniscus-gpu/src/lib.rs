@@ -15,6 +15,7 @@ mod buffers;
 mod context;
 mod layout;
 mod pipelines;
+mod readback;
 mod solver;
 
 pub use context::GpuDevice;

@@ -11,6 +11,7 @@ use crate::buffers::{DeviceBuffers, Sizes, read_mapped};
 use crate::context::GpuDevice;
 use crate::layout::{Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
 use crate::pipelines::Pipelines;
+use crate::readback::ReadBacks;
 use meniscus_sph::FluidParticles;
 use meniscus_sph::backend::BoundaryParticles;
 use meniscus_sph::backend::FRICTION_EPS;
@@ -58,6 +59,8 @@ pub struct GpuDfsph {
     last_scan: Option<ParticleScan>,
     fault: Option<String>,
     boundary_positions: Vec<Vec3>,
+    /// Frames' particles on their way back to the host ([`Solver::begin_read_back`]).
+    read_backs: ReadBacks,
 }
 
 impl GpuDfsph {
@@ -132,6 +135,7 @@ impl GpuDfsph {
             last_scan: None,
             fault: None,
             boundary_positions: boundary.positions.clone(),
+            read_backs: ReadBacks::default(),
         })
     }
 
@@ -352,20 +356,23 @@ impl GpuDfsph {
 
     /// The particles on the device, in their current order.
     fn download(&self) -> Result<FluidParticles, String> {
-        let b = &self.buffers;
-        let v4 = b.n as u64 * 16;
-        let parts = self.read_buffers(&[(&b.pos, v4), (&b.vel, v4), (&b.dens, v4), (&b.acc, v4)])?;
-        let vec4s = |k: usize| -> Vec<[f32; 4]> { bytemuck::pod_collect_to_vec(&parts[k]) };
+        let parts = self.read_buffers(&particle_buffers(&self.buffers))?;
+        Ok(self.particles_from([&parts[0], &parts[1], &parts[2], &parts[3]]))
+    }
+
+    /// The particles in the bytes of [`particle_buffers`].
+    fn particles_from(&self, parts: [&[u8]; 4]) -> FluidParticles {
+        let vec4s = |k: usize| -> Vec<[f32; 4]> { bytemuck::pod_collect_to_vec(parts[k]) };
         let (x, v, d, a) = (vec4s(0), vec4s(1), vec4s(2), vec4s(3));
         let xyz = |q: &[[f32; 4]]| q.iter().map(|e| Vec3::new(e[0], e[1], e[2])).collect();
-        Ok(FluidParticles {
+        FluidParticles {
             positions: xyz(&x),
             velocities: xyz(&v),
             accelerations: xyz(&a),
             densities: d.iter().map(|e| e[0]).collect(),
             pressures: a.iter().map(|e| e[3]).collect(),
             mass: self.mass,
-        })
+        }
     }
 
     /// The warm starts (κ̃ᵛ, κ̃) on the device.
@@ -441,6 +448,26 @@ impl Solver for GpuDfsph {
         self.download().ok()
     }
 
+    /// Records the copy of the particles after the last submitted step and maps it asynchronously; the next
+    /// step's waits complete it. Not while the host's particles are newer (then they are the frame).
+    fn begin_read_back(&mut self) -> bool {
+        if self.pending.is_some() {
+            return false;
+        }
+        let sources = particle_buffers(&self.buffers);
+        self.read_backs.begin(&self.gpu.device, &self.gpu.queue, &sources);
+        true
+    }
+
+    fn finish_read_back(&mut self, wait: bool) -> Option<Result<FluidParticles, String>> {
+        let bytes = self.read_backs.finish(&self.gpu.device, wait)?;
+        let v4 = self.buffers.n * 16;
+        Some(bytes.map(|b| {
+            let part = |k: usize| &b[k * v4..(k + 1) * v4];
+            self.particles_from([part(0), part(1), part(2), part(3)])
+        }))
+    }
+
     fn resident_scan(&self) -> Option<ParticleScan> {
         self.last_scan
     }
@@ -481,4 +508,11 @@ impl Solver for GpuDfsph {
         self.last_scan = None;
         Ok(())
     }
+}
+
+/// The device buffers a frame's particles come from (positions, velocities, densities, accelerations with the
+/// pressure in w) and their used bytes.
+fn particle_buffers(b: &DeviceBuffers) -> [(&wgpu::Buffer, u64); 4] {
+    let v4 = b.n as u64 * 16;
+    [(&b.pos, v4), (&b.vel, v4), (&b.dens, v4), (&b.acc, v4)]
 }

@@ -21,6 +21,7 @@ use crate::{BoundaryModel, DfsphParams, Frame, Real, Solid, SolverConfig, Triang
 use rayon::prelude::*;
 
 mod diffuse;
+mod frames;
 
 /// A fluid simulation: build it from a [`WorldConfig`], call [`World::step`], read [`World::frame`].
 #[derive(Debug)]
@@ -48,6 +49,8 @@ pub struct World {
     markers: Option<Box<WorldConfig>>,
     /// Spray, foam and bubbles, when switched on ([`World::set_diffuse`]).
     diffuse: Option<Box<diffuse::DiffuseState>>,
+    /// Frames asked for by [`World::request_frame`] and not yet taken, oldest first.
+    requested: std::collections::VecDeque<frames::Requested>,
 }
 
 /// Buffers of the per-step reordering into cell order and of the after-step scan, kept so that stepping does
@@ -155,6 +158,7 @@ impl World {
             emission,
             markers,
             diffuse: None,
+            requested: Default::default(),
         };
         Ok(world)
     }
@@ -309,16 +313,11 @@ impl World {
         let resident = self.solver.read_back();
         let p = resident.as_ref().unwrap_or(&self.particles);
         Frame {
-            time: self.time as Real,
-            step: self.steps,
-            particle_radius: self.particle_radius(),
-            rest_density: self.config.fluid.rest_density,
-            container: Some(self.config.container),
             positions: p.positions.clone(),
             velocities: p.velocities.clone(),
             densities: p.densities.clone(),
             pressures: p.pressures.clone(),
-            solids: self.solver.solid_poses(),
+            ..self.frame_without_particles()
         }
     }
 

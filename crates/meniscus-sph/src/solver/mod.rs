@@ -177,6 +177,19 @@ pub trait Solver: Send + std::fmt::Debug {
         None
     }
 
+    /// For solvers whose particles live elsewhere: starts copying the particles as they stand now back to the
+    /// host without waiting for the copy, so that stepping goes on meanwhile; [`Self::finish_read_back`] hands
+    /// them over, oldest first. False (nothing started) for solvers that step the host's particles.
+    fn begin_read_back(&mut self) -> bool {
+        false
+    }
+
+    /// The particles of the oldest [`Self::begin_read_back`] not yet handed over, once their copy is done (with
+    /// `wait`, waits for it); `None` while it is not done or when none is pending.
+    fn finish_read_back(&mut self, _wait: bool) -> Option<Result<FluidParticles, String>> {
+        None
+    }
+
     /// For solvers whose particles live elsewhere: the host's particles were changed (they were read back first)
     /// and must be written to the device before the next step.
     fn host_changed(&mut self) {}

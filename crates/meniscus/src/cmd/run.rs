@@ -186,8 +186,11 @@ fn simulate(
     if run.diffuse.0 || args.diffuse {
         world.set_diffuse(Some(run.diffuse.1)).map_err(|e| input_error(anyhow::anyhow!("{}: {e}", run.origin)))?;
     }
-    let mut write_frame = |world: &World, writer: &mut FrameWriter| {
-        let frame = world.frame();
+    // Frames are asked for when due and written once their particles are on the host: at once for the CPU
+    // solvers, a step later for the GPU one, which keeps stepping while they are copied back (not with diffuse
+    // particles, which are written with the frame and must be of its time).
+    let asynchronous = world.diffuse().is_none();
+    let mut write_frame = |world: &World, frame: meniscus_sph::Frame, writer: &mut FrameWriter| {
         writer.write_particles(&frame).context("cannot write a frame").map_err(failure)?;
         if let Some(diffuse) = world.diffuse() {
             writer
@@ -204,8 +207,15 @@ fn simulate(
         }
         Ok::<(), super::CommandError>(())
     };
+    let mut write_ready = |world: &mut World, writer: &mut FrameWriter, wait: bool| {
+        for frame in world.take_frames(wait).map_err(|e| failure(anyhow::anyhow!("{e}")))? {
+            write_frame(world, frame, writer)?;
+        }
+        Ok::<(), super::CommandError>(())
+    };
     if first_frame {
-        write_frame(&world, &mut writer)?;
+        world.request_frame();
+        write_ready(&mut world, &mut writer, true)?;
         run.next_frame += 1;
         probes.after_step(&world)?;
     }
@@ -225,18 +235,31 @@ fn simulate(
         if let Some(warning) = world.take_warning() {
             bar.suspend(|| eprintln!("warning: {warning}"));
         }
+        let written = writer.frames_written();
+        write_ready(&mut world, &mut writer, false)?;
         if world.time() >= frame_time(run.next_frame) - 1e-6 || world.time() >= end_time {
-            write_frame(&world, &mut writer)?;
+            world.request_frame();
             while frame_time(run.next_frame) <= world.time() + 1e-6 {
                 run.next_frame += 1;
             }
-            if world.time() < end_time - 1e-6 && policy.due(writer.frames_written() as u64) {
-                policy.write(&run, &world, &writer)?;
-            }
+            write_ready(&mut world, &mut writer, !asynchronous)?;
+        }
+        // A checkpoint after a frame (its policy counts frames) holds no frame still on its way.
+        if writer.frames_written() > written
+            && world.time() < end_time - 1e-6
+            && policy.due(writer.frames_written() as u64)
+        {
+            write_ready(&mut world, &mut writer, true)?;
+            policy.write(&run, &world, &writer)?;
         }
         update_bar(&bar, &world, &stats, started.elapsed(), steps_before);
     }
+    // The last frames still on their way (after a failed step, those that arrive).
+    let flushed = write_ready(&mut world, &mut writer, true);
     bar.finish_and_clear();
+    if outcome.is_ok() {
+        outcome = flushed;
+    }
     print_summary(&world, &writer, started.elapsed(), &density, outcome.is_err(), steps_before);
     volume.print();
     outcome
