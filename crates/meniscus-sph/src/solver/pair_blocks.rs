@@ -112,16 +112,15 @@ impl<'a> Pairs<'a> {
         let js = lists.of(i);
         let periodic = periodic.as_ref();
         let xi = splat3(x[i].into());
-        let far = 2.0 * kernel.support();
         if store.mode == PairGradients::Compact {
             let scales = &store.scales[store.offsets[i] as usize..store.offsets[i + 1] as usize];
             for (chunk, &scale) in js.chunks(LANES).zip(scales) {
-                let (j, d) = pair_lanes(chunk, (i, xi), x, far, periodic);
+                let (j, d) = padded_lanes(chunk, (i, xi), x, periodic);
                 f(&PairBlock { j, grad: d.map(|c| scale * c).map(|c| c * mass) });
             }
         } else {
             for chunk in js.chunks(LANES) {
-                let (j, d) = pair_lanes(chunk, (i, xi), x, far, periodic);
+                let (j, d) = padded_lanes(chunk, (i, xi), x, periodic);
                 let scale = kernel.grad_scale_x4(d);
                 f(&PairBlock { j, grad: d.map(|c| scale * c).map(|c| c * mass) });
             }
@@ -272,6 +271,26 @@ fn pair_lanes(
         }
         (j, d.map(f32x4::new))
     };
+    match periodic {
+        Some(p) => (j, p.wrap_lanes(d)),
+        None => (j, d),
+    }
+}
+
+/// [`pair_lanes`] for rebuilding a block: an unused lane is i itself at distance 0, where every factor (stored:
+/// zero, from `far`; recomputed: zero, as |d| = 0) gives a zero gradient, so all lanes take one gather.
+#[inline(always)]
+fn padded_lanes(
+    chunk: &[u32],
+    (i, xi): (usize, [f32x4; 3]),
+    x: &[Vec3A],
+    periodic: Option<&Periodicity>,
+) -> ([u32; LANES], [f32x4; 3]) {
+    let mut j = [i as u32; LANES];
+    j[..chunk.len()].copy_from_slice(chunk);
+    let [a, b, c, e] = j.map(|j| f32x4::new(x[j as usize].extend(0.0).to_array()));
+    let [xx, xy, xz, _] = f32x4::transpose([a, b, c, e]);
+    let d = sub3(xi, [xx, xy, xz]);
     match periodic {
         Some(p) => (j, p.wrap_lanes(d)),
         None => (j, d),
