@@ -293,11 +293,27 @@ impl SimLoop {
         }
     }
 
+    /// The frame to show: asked for here and, on the GPU, copied back while the world steps on (taken at a
+    /// later call while playing, waited for when paused); `None` while it is on its way.
+    fn next_frame(&mut self) -> Option<Frame> {
+        let Some(w) = self.world.as_mut() else { return Some(Frame::default()) };
+        if w.frames_pending() == 0 {
+            w.request_frame();
+        }
+        match w.take_frames(!self.playing) {
+            Ok(frames) => frames.into_iter().last(),
+            // Shown with an empty frame, once (the update clears `dirty`).
+            Err(e) => {
+                self.error = Some(e.to_string());
+                self.playing = false;
+                Some(Frame::default())
+            }
+        }
+    }
+
     fn send(&mut self) {
-        let (frame, stats) = match &self.world {
-            Some(w) => (w.frame(), w.last_stats()),
-            None => (Frame::default(), StepStats::default()),
-        };
+        let Some(frame) = self.next_frame() else { return };
+        let stats = self.world.as_ref().map_or_else(StepStats::default, World::last_stats);
         let rate = if self.playing { self.steps_per_second } else { 0.0 };
         let surface = match &self.surface_hook {
             Some(hook) if self.surface_on && !frame.is_empty() => Some(Arc::new(hook(&frame))),
@@ -467,6 +483,19 @@ mod tests {
         let back = wait_for(&sim, |u| u.frame.step == 4);
         assert_eq!(back.device, "CPU");
         assert!(back.error.is_none(), "{:?}", back.error);
+    }
+
+    #[test]
+    fn playing_on_the_gpu_shows_frames_copied_back_while_it_steps() {
+        let config = WorldConfig { device: ComputeDevice::Gpu, ..small_config() };
+        let sim = SimThread::spawn(config, true, None);
+        sim.send(SimCommand::SetSpeed(100.0));
+        let first = wait_for(&sim, |u| u.frame.step >= 2 || u.error.is_some());
+        assert!(first.device.starts_with("GPU") && first.error.is_none(), "{} {:?}", first.device, first.error);
+        let later = wait_for(&sim, |u| u.frame.step >= first.frame.step + 5);
+        assert_eq!(later.frame.len(), first.frame.len(), "every particle in each frame");
+        assert!(later.frame.time > first.frame.time && later.error.is_none(), "{:?}", later.error);
+        assert!(later.frame.positions != first.frame.positions, "the frames follow the simulation");
     }
 
     #[test]
