@@ -490,10 +490,10 @@ impl NeighborLists {
                     groups_of(ranges, groups);
                 }
                 // The hits are written straight after the chunk's previous lists.
-                // Grown by a quarter at a time (kept between steps, so it settles after a few): doubling left up to
-                // half of the largest per-particle buffer unused.
+                // Grown by half at a time (kept between steps, so it settles after a few; by a quarter it still grew
+                // late in `tests/soak.rs`): doubling left up to half of the largest buffer unused.
                 if idx.len() < *used + candidates + LANES {
-                    idx.resize((*used + candidates + LANES).max(idx.len() + idx.len() / 4), 0);
+                    idx.resize((*used + candidates + LANES).max(idx.len() + idx.len() / 2), 0);
                 }
                 let end = sweep_groups(&grid.sorted_lanes, groups, p, r2, &mut idx[*used..]);
                 // The point itself is a hit (unless its position is NaN) and is removed here instead of being
