@@ -183,11 +183,13 @@ pub struct DfsphParams {
     pub pair_gradients: PairGradients,
 }
 
-/// What DFSPH keeps of its fluid pairs during a step (`solver::pair_blocks`). Both give bit-identical results.
+/// What DFSPH keeps of its fluid pairs during a step (`solver::pair_blocks`): memory against time. All three
+/// give bit-identical results; at 1 M particles of the dam break 1 028, 665 and 540 bytes per particle in all,
+/// at about 1, 1.4–1.7 and 2–3 times the step time (`bench/RESULTS.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PairGradients {
-    /// Every pair's neighbour index and m∇Wᵢⱼ in blocks of four (16 bytes per pair, ~480–550 bytes per
-    /// particle in a dam break): the pair passes of the solves only load them.
+    /// Every pair's neighbour index and m∇Wᵢⱼ in blocks of four (16 bytes per pair): the pair passes of the
+    /// solves only load them.
     #[default]
     Cached,
     /// One gradient factor per pair (4 bytes): every pass rebuilds m∇Wᵢⱼ from it, the neighbour lists and the
