@@ -596,6 +596,21 @@ pub fn with_device(text: &str, device: &str) -> Result<String, String> {
     toml::to_string(&table).map_err(|e| e.to_string())
 }
 
+/// `text` (a TOML scene) with `solver.dfsph.pair_gradients` set to `mode` (`cached`, `compact` or `recomputed`),
+/// for a command-line override that checkpoints keep. Fails on text that is not TOML.
+pub fn with_pair_gradients(text: &str, mode: &str) -> Result<String, String> {
+    if !matches!(mode, "cached" | "compact" | "recomputed") {
+        return Err(format!("unknown pair_gradients '{mode}': expected cached, compact or recomputed"));
+    }
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let solver = table.entry("solver").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(solver) = solver.as_table_mut() else { return Err("solver is not a table".into()) };
+    let dfsph = solver.entry("dfsph").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let Some(dfsph) = dfsph.as_table_mut() else { return Err("solver.dfsph is not a table".into()) };
+    dfsph.insert("pair_gradients".into(), toml::Value::String(mode.into()));
+    toml::to_string(&table).map_err(|e| e.to_string())
+}
+
 /// `text` (a TOML scene) with `solver.method` set to `method` (one of `SolverConfig::METHODS`), for a command-line
 /// override that checkpoints keep. The grid solver's `[solver.flip]` table is dropped when `method` is an SPH
 /// one; the SPH tables stay (a method ignores the others'). Fails on text that is not TOML.

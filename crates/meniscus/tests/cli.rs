@@ -262,3 +262,45 @@ fn device_gpu_runs_a_scene_and_refuses_what_it_cannot_run() {
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("bad.toml:") && stderr.contains("device"), "{stderr}");
 }
+
+#[test]
+fn pair_gradients_override_gives_the_same_frames_is_kept_by_checkpoints_and_refused_off_dfsph() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), "tiny.toml", TINY_SCENE);
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec!["run", &scene, "--out", out.to_str().unwrap(), "-q", "--format", "ply", "--until", "0.04"];
+        args.extend_from_slice(extra);
+        let o = meniscus(&args);
+        assert!(o.status.success(), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let cached = run("cached", &[]);
+    for mode in ["compact", "recomputed"] {
+        let other = run(mode, &["--pair-gradients", mode, "--checkpoint-every", "1"]);
+        for k in 0..3 {
+            let frame = format!("tiny/particles_{k:05}.ply");
+            let (a, b) = (std::fs::read(cached.join(&frame)).unwrap(), std::fs::read(other.join(&frame)).unwrap());
+            assert!(a == b, "{mode}: {frame} differs from the cached run's");
+        }
+        let checkpoint = std::fs::read_dir(other.join("checkpoints")).unwrap().next().unwrap().unwrap().path();
+        let bytes = std::fs::read(checkpoint).unwrap();
+        let key = format!("pair_gradients = \"{mode}\"");
+        assert!(bytes.windows(key.len()).any(|w| w == key.as_bytes()), "the checkpoint's scene keeps {key}");
+    }
+    let out = dir.path().join("m");
+    let o = meniscus(&[
+        "run",
+        &scene,
+        "--out",
+        out.to_str().unwrap(),
+        "--solver",
+        "muller2003",
+        "--pair-gradients",
+        "compact",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("solver.dfsph.pair_gradients") && stderr.contains("muller2003"), "{stderr}");
+    assert!(!out.join("tiny").exists(), "nothing written");
+}

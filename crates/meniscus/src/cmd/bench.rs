@@ -1,7 +1,7 @@
 //! `meniscus bench`: throughput of the neighbour search alone and of whole steps, in particle-steps per
 //! second, on a built-in scene rescaled to a target particle count.
 
-use super::checkpointing::load_scene_source;
+use super::checkpointing::{Overrides, load_scene_source};
 use super::{CommandResult, SolverArg, input_error, with_threads};
 use clap::Args;
 use meniscus_sph::World;
@@ -35,21 +35,9 @@ pub struct BenchArgs {
     /// Where the solver runs, instead of the scene's `simulation.device`.
     #[arg(long, value_enum)]
     pub device: Option<super::DeviceArg>,
-    /// DFSPH: keep every pair's m∇Wᵢⱼ for the step or recompute it in each pass, instead of the scene's
-    /// `solver.dfsph.pair_gradients`.
+    /// DFSPH: what a step keeps of its fluid pairs, instead of the scene's `solver.dfsph.pair_gradients`.
     #[arg(long, value_enum)]
-    pub pair_gradients: Option<PairGradientsArg>,
-}
-
-/// `--pair-gradients` of `meniscus bench`.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum PairGradientsArg {
-    /// Kept for the step (16 bytes per pair).
-    Cached,
-    /// One gradient factor per pair (4 bytes), the gradient rebuilt from the positions in every pass.
-    Compact,
-    /// Recomputed in every pass (no per-pair storage beyond the neighbour lists).
-    Recomputed,
+    pub pair_gradients: Option<super::PairGradientsArg>,
 }
 
 /// `--boundary` of `meniscus bench`.
@@ -63,19 +51,16 @@ pub enum BoundaryArg {
 
 /// Runs the benchmark and prints one line per measurement.
 pub fn run(args: &BenchArgs) -> CommandResult {
-    let (solver, device) = (args.solver.map(SolverArg::name), args.device.map(super::DeviceArg::name));
-    let mut scene = load_scene_source(&args.scene, solver, device).map_err(input_error)?.scene;
+    let overrides = Overrides {
+        solver: args.solver.map(SolverArg::name),
+        device: args.device.map(super::DeviceArg::name),
+        pair_gradients: args.pair_gradients.map(super::PairGradientsArg::name),
+    };
+    let mut scene = load_scene_source(&args.scene, overrides).map_err(input_error)?.scene;
     if let (Some(b), meniscus_sph::SolverConfig::Dfsph(p)) = (args.boundary, &mut scene.world.solver) {
         p.boundary = match b {
             BoundaryArg::Particles => meniscus_sph::BoundaryModel::Particles,
             BoundaryArg::VolumeMap => meniscus_sph::BoundaryModel::VolumeMaps(Default::default()),
-        };
-    }
-    if let (Some(g), meniscus_sph::SolverConfig::Dfsph(p)) = (args.pair_gradients, &mut scene.world.solver) {
-        p.pair_gradients = match g {
-            PairGradientsArg::Cached => meniscus_sph::PairGradients::Cached,
-            PairGradientsArg::Compact => meniscus_sph::PairGradients::Compact,
-            PairGradientsArg::Recomputed => meniscus_sph::PairGradients::Recomputed,
         };
     }
     let mut probe = meniscus_sph::WorldConfig { device: meniscus_sph::ComputeDevice::Cpu, ..scene.world.clone() };

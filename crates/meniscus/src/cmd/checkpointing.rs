@@ -29,11 +29,8 @@ pub struct SceneSource {
 /// Loads a built-in scene or a scene file, keeping its text for checkpoints; `solver` overrides the scene's
 /// `solver.method` and `device` its `simulation.device` (TOML scenes only: the overrides are written into the
 /// kept text, so a resumed run keeps them).
-pub fn load_scene_source(
-    name_or_path: &str,
-    solver: Option<&str>,
-    device: Option<&str>,
-) -> Result<SceneSource, SceneError> {
+pub fn load_scene_source(name_or_path: &str, overrides: Overrides) -> Result<SceneSource, SceneError> {
+    let Overrides { solver, device, pair_gradients } = overrides;
     let (text, kind, name, path) = if let Some(b) = BUILTIN_SCENES.iter().find(|b| b.name == name_or_path) {
         (b.toml.to_string(), SceneKind::Toml, b.name.to_string(), None)
     } else {
@@ -67,8 +64,34 @@ pub fn load_scene_source(
         text = meniscus_io::scene::with_device(&text, device)
             .map_err(|e| invalid_override(&origin, "simulation.device", &e))?;
     }
+    if let Some(mode) = pair_gradients {
+        if json {
+            return Err(invalid_override(
+                &origin,
+                "solver.dfsph.pair_gradients",
+                &format!("--pair-gradients {convert}"),
+            ));
+        }
+        text = meniscus_io::scene::with_pair_gradients(&text, mode)
+            .map_err(|e| invalid_override(&origin, "solver.dfsph.pair_gradients", &e))?;
+    }
     let scene = parse_source(&text, kind, &origin, &name, path)?;
+    if pair_gradients.is_some() && !matches!(scene.world.solver, meniscus_sph::SolverConfig::Dfsph(_)) {
+        let why = format!("--pair-gradients is for solver.method = \"dfsph\", not \"{}\"", scene.world.solver.method());
+        return Err(invalid_override(&origin, "solver.dfsph.pair_gradients", &why));
+    }
     Ok(SceneSource { scene, text, kind })
+}
+
+/// Command-line overrides of scene keys, written into the scene text so that checkpoints keep them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Overrides<'a> {
+    /// `solver.method`.
+    pub solver: Option<&'a str>,
+    /// `simulation.device`.
+    pub device: Option<&'a str>,
+    /// `solver.dfsph.pair_gradients`.
+    pub pair_gradients: Option<&'a str>,
 }
 
 fn invalid_override(origin: &str, key: &str, message: &str) -> SceneError {

@@ -101,6 +101,29 @@ impl DeviceArg {
     }
 }
 
+/// `--pair-gradients`: what DFSPH keeps of its fluid pairs, instead of the scene's `solver.dfsph.pair_gradients`
+/// (the same results to the bit; memory against time, `docs/scene-format.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PairGradientsArg {
+    /// Every pair's m∇Wᵢⱼ kept for the step (16 bytes per pair; the fastest).
+    Cached,
+    /// One gradient factor per pair (4 bytes), the gradient rebuilt in every pass (~35 % less memory at 1 M).
+    Compact,
+    /// Nothing beyond the neighbour lists, the gradient recomputed in every pass (~50 % less memory at 1 M).
+    Recomputed,
+}
+
+impl PairGradientsArg {
+    /// The scene-file name of the mode.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cached => "cached",
+            Self::Compact => "compact",
+            Self::Recomputed => "recomputed",
+        }
+    }
+}
+
 /// Puts the GPU solver into `world` when its configuration asks for `simulation.device = "gpu"` (a no-op
 /// otherwise), printing the adapter to stderr.
 pub fn attach_device(world: &mut meniscus_sph::World) -> anyhow::Result<()> {

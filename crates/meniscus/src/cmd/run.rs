@@ -78,6 +78,10 @@ pub struct RunArgs {
     /// Where the solver runs, instead of the scene's `simulation.device` (TOML scenes; a resumed run keeps it).
     #[arg(long, value_enum)]
     pub device: Option<super::DeviceArg>,
+    /// DFSPH: what a step keeps of its fluid pairs, instead of the scene's `solver.dfsph.pair_gradients` (the same
+    /// results to the bit; less memory, more time; TOML scenes; a resumed run keeps it).
+    #[arg(long, value_enum)]
+    pub pair_gradients: Option<super::PairGradientsArg>,
 }
 
 impl RunArgs {
@@ -99,6 +103,7 @@ impl RunArgs {
             quiet: false,
             solver: None,
             device: None,
+            pair_gradients: None,
         }
     }
 }
@@ -113,8 +118,12 @@ pub fn run(args: &RunArgs) -> CommandResult {
             simulate(resumed.run, resumed.world, resumed.writer, policy, args, false)
         })?;
     }
-    let (solver, device) = (args.solver.map(super::SolverArg::name), args.device.map(super::DeviceArg::name));
-    let source = load_scene_source(&args.scene, solver, device).map_err(input_error)?;
+    let overrides = checkpointing::Overrides {
+        solver: args.solver.map(super::SolverArg::name),
+        device: args.device.map(super::DeviceArg::name),
+        pair_gradients: args.pair_gradients.map(super::PairGradientsArg::name),
+    };
+    let source = load_scene_source(&args.scene, overrides).map_err(input_error)?;
     let mut scene = source.scene;
     print_warnings(&args.scene, &scene.warnings);
     if let Some(limit) = args.max_particles {
