@@ -2,6 +2,7 @@
 
 import subprocess
 
+import numpy as np
 import pytest
 
 import meniscus
@@ -154,3 +155,22 @@ def test_checkpoints_of_mesh_solids_write_their_meshes_and_continue_after_a_move
         a.step()
         b.step()
     assert a.state() == b.state()
+
+
+def test_pair_gradients_trade_memory_for_time_with_the_same_results():
+    scenes = {mode: small_dam_break() for mode in ("cached", "compact", "recomputed")}
+    assert scenes["cached"].pair_gradients == "cached", "cached is the default"
+    for mode, scene in scenes.items():
+        scene.pair_gradients = mode
+        assert scene.pair_gradients == mode
+    assert 'pair_gradients = "compact"' in scenes["compact"].to_toml()
+    positions = {}
+    for mode, scene in scenes.items():
+        world = meniscus.World(scene, threads=2)
+        for _ in range(15):
+            world.step()
+        positions[mode] = world.positions.copy()
+    assert np.array_equal(positions["cached"], positions["compact"])
+    assert np.array_equal(positions["cached"], positions["recomputed"])
+    with pytest.raises(ValueError, match="recomputed"):
+        scenes["cached"].pair_gradients = "none"

@@ -272,6 +272,42 @@ impl Scene {
         Ok(())
     }
 
+    /// What DFSPH keeps of its fluid pairs during a step: `"cached"`, `"compact"` or `"recomputed"` (the same
+    /// results to the bit; less memory, more time; `solver.dfsph.pair_gradients`). Only DFSPH scenes have it.
+    #[getter]
+    fn pair_gradients(&self) -> PyResult<&'static str> {
+        match &self.inner.world.solver {
+            meniscus_sph::SolverConfig::Dfsph(p) => Ok(match p.pair_gradients {
+                meniscus_sph::PairGradients::Cached => "cached",
+                meniscus_sph::PairGradients::Compact => "compact",
+                meniscus_sph::PairGradients::Recomputed => "recomputed",
+            }),
+            other => Err(value_error(format!(
+                "pair_gradients is a DFSPH setting; this scene's solver is {:?}",
+                other.method()
+            ))),
+        }
+    }
+
+    #[setter]
+    fn set_pair_gradients(&mut self, mode: &str) -> PyResult<()> {
+        let meniscus_sph::SolverConfig::Dfsph(p) = &mut self.inner.world.solver else {
+            let solver = self.inner.world.solver.method();
+            return Err(value_error(format!("pair_gradients is a DFSPH setting; this scene's solver is {solver:?}")));
+        };
+        p.pair_gradients = match mode {
+            "cached" => meniscus_sph::PairGradients::Cached,
+            "compact" => meniscus_sph::PairGradients::Compact,
+            "recomputed" => meniscus_sph::PairGradients::Recomputed,
+            _ => {
+                return Err(value_error(format!(
+                    "pair_gradients must be \"cached\", \"compact\" or \"recomputed\", got {mode:?}"
+                )));
+            }
+        };
+        Ok(())
+    }
+
     /// The boxes initially filled with fluid at rest, `[(min, max), …]` (m).
     #[getter]
     fn fluid_blocks(&self) -> Vec<(Triple, Triple)> {

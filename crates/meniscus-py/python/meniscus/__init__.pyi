@@ -62,6 +62,9 @@ class Scene:
     max_particles: int
     device: str
     """Where the solver runs: 'cpu' or 'gpu' (DFSPH through wgpu compute; docs/gpu.md)."""
+    pair_gradients: str
+    """DFSPH only: 'cached', 'compact' or 'recomputed', what a step keeps of its fluid pairs (the same results to
+    the bit; less memory, more time; solver.dfsph.pair_gradients)."""
     diffuse: bool
     """Whether a World simulates spray, foam and bubbles from its first step ([diffuse] enabled)."""
     @property
