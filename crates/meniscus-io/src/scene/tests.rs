@@ -175,19 +175,33 @@ fn the_viscosity_method_is_read_checked_and_written_back() {
     assert!(e.contains("viscosity") && e.contains("implicit"), "{e}");
 }
 
+/// [`GOOD`] with DFSPH and `extra` lines in `[solver.dfsph]`.
+fn dfsph(extra: &str) -> String {
+    GOOD.to_string() + &format!("[solver]\nmethod = \"dfsph\"\n[solver.dfsph]\n{extra}\n")
+}
+
+/// The DFSPH parameters of scene `text`.
+fn dfsph_params(text: &str) -> meniscus_sph::DfsphParams {
+    match parse_scene(text, "good.toml", "good", None).unwrap().world.solver {
+        SolverConfig::Dfsph(p) => p,
+        other => panic!("expected DFSPH, got {other:?}"),
+    }
+}
+
+/// Scene `text` written back by `scene_to_native` parses to the same world.
+fn assert_written_back(text: &str) {
+    let scene = parse_scene(text, "good.toml", "good", None).unwrap();
+    let native = crate::scene_write::scene_to_native(&scene, "good");
+    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
+}
+
 #[test]
 fn the_viscosity_form_is_read_checked_and_written_back() {
-    let dfsph = |extra: &str| GOOD.to_string() + &format!("[solver]\nmethod = \"dfsph\"\n[solver.dfsph]\n{extra}\n");
-    let form_of = |text: &str| match parse_scene(text, "good.toml", "good", None).unwrap().world.solver {
-        SolverConfig::Dfsph(p) => p.viscosity_form,
-        other => panic!("expected DFSPH, got {other:?}"),
-    };
+    let form_of = |text: &str| dfsph_params(text).viscosity_form;
     assert_eq!(form_of(&dfsph("")), meniscus_sph::ViscosityForm::Monaghan, "Monaghan is the default");
     let morris = dfsph("viscosity_form = \"morris\"");
     assert_eq!(form_of(&morris), meniscus_sph::ViscosityForm::Morris);
-    let scene = parse_scene(&morris, "good.toml", "good", None).unwrap();
-    let native = crate::scene_write::scene_to_native(&scene, "good");
-    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
+    assert_written_back(&morris);
     let e = error_of(&dfsph("viscosity_form = \"morris\"\nviscosity = \"implicit\""));
     assert!(e.contains("solver.dfsph.viscosity_form") && e.contains("explicit"), "{e}");
     let e = error_of(&dfsph("viscosity_form = \"brookshaw\""));
@@ -398,22 +412,15 @@ fn the_grid_solvers_preconditioner_is_chosen_and_survives_the_scene_writer() {
 
 #[test]
 fn the_pair_gradients_key_is_read_checked_and_written_back() {
-    let dfsph = |extra: &str| GOOD.to_string() + &format!("[solver]\nmethod = \"dfsph\"\n[solver.dfsph]\n{extra}\n");
-    let mode_of = |text: &str| match parse_scene(text, "good.toml", "good", None).unwrap().world.solver {
-        SolverConfig::Dfsph(p) => p.pair_gradients,
-        other => panic!("expected DFSPH, got {other:?}"),
-    };
+    let mode_of = |text: &str| dfsph_params(text).pair_gradients;
     assert_eq!(mode_of(&dfsph("")), meniscus_sph::PairGradients::Cached, "cached is the default");
-    let lean = dfsph("pair_gradients = \"recomputed\"");
-    assert_eq!(mode_of(&lean), meniscus_sph::PairGradients::Recomputed);
-    let scene = parse_scene(&lean, "good.toml", "good", None).unwrap();
-    let native = crate::scene_write::scene_to_native(&scene, "good");
-    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
-    let compact = dfsph("pair_gradients = \"compact\"");
-    assert_eq!(mode_of(&compact), meniscus_sph::PairGradients::Compact);
-    let scene = parse_scene(&compact, "good.toml", "good", None).unwrap();
-    let native = crate::scene_write::scene_to_native(&scene, "good");
-    assert_eq!(parse_scene(&native.toml, "good.toml", "good", None).unwrap().world, scene.world, "{}", native.toml);
+    for (key, mode) in
+        [("recomputed", meniscus_sph::PairGradients::Recomputed), ("compact", meniscus_sph::PairGradients::Compact)]
+    {
+        let text = dfsph(&format!("pair_gradients = \"{key}\""));
+        assert_eq!(mode_of(&text), mode);
+        assert_written_back(&text);
+    }
     let e = error_of(&dfsph("pair_gradients = \"none\""));
     assert!(e.contains("pair_gradients") && e.contains("recomputed"), "{e}");
 }

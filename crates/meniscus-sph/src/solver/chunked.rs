@@ -34,6 +34,23 @@ pub(crate) fn for_each_with_pairs<P: Send, Q: Send, T: Send>(
     split(offsets, 0, per, per2, pairs, f);
 }
 
+/// [`for_each_with_pairs`] one particle at a time: `f(i, (per[i], per2[i]), particle i's pairs)`.
+pub(crate) fn for_each_particle_with_pairs<P: Send, Q: Send, T: Send>(
+    offsets: &[u32],
+    per: &mut [P],
+    per2: &mut [Q],
+    pairs: &mut [T],
+    f: &(impl Fn(usize, (&mut P, &mut Q), &mut [T]) + Sync),
+) {
+    for_each_with_pairs(offsets, per, per2, pairs, &|first, per, per2, pairs| {
+        let base = offsets[first] as usize;
+        for (k, p) in per.iter_mut().zip(per2.iter_mut()).enumerate() {
+            let i = first + k;
+            f(i, p, &mut pairs[offsets[i] as usize - base..offsets[i + 1] as usize - base]);
+        }
+    });
+}
+
 fn split<P: Send, Q: Send, T: Send>(
     offsets: &[u32],
     first: usize,

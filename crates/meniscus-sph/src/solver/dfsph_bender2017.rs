@@ -19,7 +19,7 @@
 //! is corrected (ρ* is clamped to ≥ ρ₀, Dρ/Dt to ≥ 0), as in the paper. All error sums are chunked
 //! reductions in fixed order ([`super::chunked`]): the solver is bit-for-bit deterministic.
 
-use super::chunked::{CHUNK, chunk_count, chunked_vec3_sum, for_each_with_pairs, ordered_sum, vec3_total};
+use super::chunked::{CHUNK, chunk_count, chunked_vec3_sum, for_each_particle_with_pairs, ordered_sum, vec3_total};
 use super::muller2003::lattice_sum;
 use super::nonpressure::{NonPressure, NonPressureTerms};
 use super::pair_blocks::{self, PairBlock, PairBlocks, PairContext, Pairs, splat3, sub3};

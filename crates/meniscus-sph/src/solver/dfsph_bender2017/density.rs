@@ -69,25 +69,15 @@ impl Dfsph {
         match self.pairs.mode() {
             PairGradients::Cached => {
                 let (offsets, blocks) = self.pairs.parts_mut();
-                for_each_with_pairs(offsets, sites, warm_acc, blocks, &|first, sites, warm, blocks| {
-                    let base = offsets[first] as usize;
-                    for (k, per) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
-                        let i = first + k;
-                        let mine = &mut blocks[offsets[i] as usize - base..offsets[i + 1] as usize - base];
-                        particle(i, per, mine, None);
-                    }
+                for_each_particle_with_pairs(offsets, sites, warm_acc, blocks, &|i, per, mine| {
+                    particle(i, per, mine, None);
                 });
             }
             PairGradients::Compact => {
-                // The blocks on the stack, each pair's gradient factor kept (see [`pair_blocks::Pairs::with`]).
+                // The blocks on the stack, each pair's gradient factor kept (see [`pair_blocks::Pairs::for_each`]).
                 let (offsets, scales) = self.pairs.scales_mut();
-                for_each_with_pairs(offsets, sites, warm_acc, scales, &|first, sites, warm, scales| {
-                    let base = offsets[first] as usize;
-                    for (k, per) in sites.iter_mut().zip(warm.iter_mut()).enumerate() {
-                        let i = first + k;
-                        let mine = &mut scales[offsets[i] as usize - base..offsets[i + 1] as usize - base];
-                        pair_blocks::with_scratch(lists.of(i).len(), |blocks| particle(i, per, blocks, Some(mine)));
-                    }
+                for_each_particle_with_pairs(offsets, sites, warm_acc, scales, &|i, per, mine| {
+                    pair_blocks::with_scratch(lists.of(i).len(), |blocks| particle(i, per, blocks, Some(mine)));
                 });
             }
             PairGradients::Recomputed => {
