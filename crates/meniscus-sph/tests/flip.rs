@@ -28,46 +28,42 @@ fn mean_pressure(world: &World, y: Real) -> Real {
     sum / n as Real
 }
 
+/// The markers' own volume (m³): each holds its share Δx³ / 8 of a cell (markers of spacing r here).
+fn markers_volume(world: &World, r: Real) -> Real {
+    world.particle_count() as Real * r.powi(3)
+}
+
 #[test]
 fn resting_tank_reads_hydrostatic_pressure_and_stays_at_rest() {
-    // Largest speed after 3 s (m/s), measured when set (docs/validation.md; the issue's target is 1e-3, which
-    // FLIP meets once settled, below).
-    for (transfer, speed_bound) in [(FlipTransfer::Flip, 1.5e-3), (FlipTransfer::Apic, 5.0e-3)] {
+    // The issue's 1e-3 m/s once settled: FLIP after 3 s; APIC, without FLIP's 5 % PIC share to damp the waves the
+    // start leaves, after 5 s (docs/validation.md: 7.9e-4 m/s at 3 s, 9.3e-4 at 4 s, 4.0e-4 at 5 s).
+    for (transfer, settled) in [(FlipTransfer::Flip, 3.0), (FlipTransfer::Apic, 5.0)] {
         let mut world = World::new(tank(transfer, 0.005)).unwrap();
         world.step().unwrap();
         let v0 = world.grid_report().unwrap().liquid_volume;
-        world.run_until(3.0, |_| {}).unwrap();
+        world.run_until(settled, |_| {}).unwrap();
         let g = world.grid_report().unwrap();
         let p = world.particles();
         let vmax = p.velocities.iter().map(|v| v.length()).fold(0.0, Real::max);
-        let drift = (g.liquid_volume - v0) / v0;
+        let own = markers_volume(&world, 0.005);
+        let drift = (g.liquid_volume - own) / own;
         println!(
-            "{transfer:?}: {} markers, {} steps, max speed {vmax:.2e} m/s after 3 s, liquid volume {v0:.6} → {:.6} m³ \
-             ({:+.2} %; the block holds 0.006)",
+            "{transfer:?}: {} markers, {} steps, max speed {vmax:.2e} m/s after {settled} s, liquid volume {v0:.6} \
+             after the first step (clipped jitter), {:.6} m³ at the end ({:+.2} % of the markers' own {own:.6})",
             world.particle_count(),
             world.steps(),
             g.liquid_volume,
             100.0 * drift
         );
         assert_eq!(world.particle_count(), 48_000);
-        assert!(vmax < speed_bound, "{transfer:?}: max speed {vmax} m/s after 3 s");
-        assert!(drift.abs() < 0.015, "{transfer:?}: volume drift {drift}");
+        assert!(vmax < 1.0e-3, "{transfer:?}: max speed {vmax} m/s after {settled} s: the tank has not settled");
+        assert!(drift.abs() < 0.002, "{transfer:?}: the grid sees {drift} more than the markers' volume");
         assert!((g.liquid_volume - 0.006).abs() < 0.0001, "{transfer:?}: volume {} m³", g.liquid_volume);
         for depth in [0.02, 0.05, 0.1, 0.15, 0.18] {
             let (measured, expected) = (mean_pressure(&world, DEPTH - depth), 1000.0 * 9.81 * depth);
             let error = (measured - expected) / expected;
             println!("  depth {depth} m: {measured:.1} Pa against ρ₀ g d = {expected:.1} Pa ({:+.2} %)", 100.0 * error);
-            // Two cells below the surface the interpolation reaches into the air's zero pressure.
-            let bound = if depth < 0.05 { 0.025 } else { 0.01 };
-            assert!(error.abs() < bound, "{transfer:?}: depth {depth}: {measured} Pa against {expected} Pa");
-        }
-        if transfer == FlipTransfer::Flip {
-            // FLIP's surface waves decay (fastest marker 1.4e-2 m/s at 0.5 s, 1.8e-3 at 2 s, 5.4e-4 at 3.5 s,
-            // 2.1e-4 at 6 s: `--example flip_tank_motion`); APIC's do not (2.9–5.1e-3 m/s from 2 to 6 s).
-            world.run_until(4.0, |_| {}).unwrap();
-            let vmax = world.particles().velocities.iter().map(|v| v.length()).fold(0.0, Real::max);
-            println!("{transfer:?}: max speed {vmax:.2e} m/s after 4 s");
-            assert!(vmax < 1.0e-3, "{transfer:?}: max speed {vmax} m/s after 4 s: the tank has not settled");
+            assert!(error.abs() < 0.01, "{transfer:?}: depth {depth}: {measured} Pa against {expected} Pa");
         }
     }
 }
@@ -111,15 +107,14 @@ fn thin_plate_holds_the_water_back() {
     }];
     let mut world = World::new(config).unwrap();
     let markers = world.particle_count();
-    let (mut worst, mut beyond, mut v0) = (0, 0.0 as Real, None);
+    let (mut worst, mut beyond) = (0, 0.0 as Real);
     while world.time() < 0.5 {
         world.step().unwrap();
         let x = &world.particles().positions;
         worst = worst.max(x.iter().filter(|p| p.x > near).count());
         beyond = beyond.max(x.iter().map(|p| p.x).fold(0.0, Real::max));
-        v0.get_or_insert(world.grid_report().unwrap().liquid_volume);
     }
-    let drift = world.grid_report().unwrap().liquid_volume / v0.unwrap() - 1.0;
+    let drift = world.grid_report().unwrap().liquid_volume / markers_volume(&world, 0.005) - 1.0;
     let vmax = world.particles().velocities.iter().map(|v| v.length()).fold(0.0, Real::max);
     println!(
         "thin plate: {markers} markers, {} steps to 0.5 s; at most {worst} in or past the plate, the farthest at x = \

@@ -188,15 +188,7 @@ impl Poisson {
     /// Groups the unknowns into connected components (face neighbours) and keeps those without an air face.
     fn find_closed_pockets(&mut self) {
         let n = self.cells.len();
-        let borders_air = |k: usize| {
-            let off: f64 = (0..3)
-                .map(|a| {
-                    let m = self.minus_of[k][a];
-                    -self.plus[k][a] - if m == NONE { 0.0 } else { self.plus[m as usize][a] }
-                })
-                .sum();
-            self.diag[k] - off > 1.0e-9
-        };
+        let air_face: Vec<bool> = (0..n).map(|k| self.borders_air(k)).collect();
         let mut seen = vec![false; n];
         self.closed.clear();
         for start in 0..n {
@@ -207,7 +199,7 @@ impl Poisson {
             let (mut group, mut stack, mut air) = (Vec::new(), vec![start], false);
             while let Some(k) = stack.pop() {
                 group.push(k as u32);
-                air |= borders_air(k);
+                air |= air_face[k];
                 for a in 0..3 {
                     for m in [self.plus_of[k][a], self.minus_of[k][a]] {
                         if m != NONE && !seen[m as usize] {
@@ -221,6 +213,18 @@ impl Poisson {
                 self.closed.push(group);
             }
         }
+    }
+
+    /// Whether unknown `k` has a face towards the air: its diagonal holds more than its liquid neighbours'
+    /// weights (the ghost-fluid w / θ).
+    fn borders_air(&self, k: usize) -> bool {
+        let off: f64 = (0..3)
+            .map(|a| {
+                let m = self.minus_of[k][a];
+                -self.plus[k][a] - if m == NONE { 0.0 } else { self.plus[m as usize][a] }
+            })
+            .sum();
+        self.diag[k] - off > 1.0e-9
     }
 
     /// MIC(0) with τ = 0.97 and the safety fallback σ = 0.25 (Bridson, Figure 5.7).
@@ -335,16 +339,17 @@ impl Poisson {
     /// The right-hand side of the marker-density correction: each liquid cell's marker fraction error F − 1
     /// times Δx, the outflow that brings it back to one full cell (Kugelstadt, Longva, Thuerey & Bender 2019,
     /// "Implicit density projection for volume conserving liquids", TVCG). A cell next to the air (or a
-    /// partially open one) may be less than full, so only its excess over its open volume counts there.
+    /// partially open one) may be less than full, so only its excess over its open volume counts there; a cell
+    /// beside a wall reads F = 1 when full (the fraction folds the weights beyond the wall back, `transfer.rs`),
+    /// so its error counts both ways: one-sided there it would only ever push markers off the walls.
     pub(crate) fn density_rhs(&self, fraction: &[Real], solids: &GridSolids, dx: Real) -> Vec<f64> {
         self.cells
             .par_iter()
             .enumerate()
             .map(|(k, &c)| {
                 let f = fraction[c as usize];
-                let interior =
-                    self.diag[k] >= 6.0 && (0..3).all(|a| self.plus_of[k][a] != NONE && self.minus_of[k][a] != NONE);
                 let full = solids.volume[c as usize];
+                let interior = full == 1.0 && !self.borders_air(k);
                 let error = if interior { f - 1.0 } else { (f - full).max(0.0) };
                 (error * dx) as f64
             })

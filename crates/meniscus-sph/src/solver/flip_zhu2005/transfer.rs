@@ -18,13 +18,14 @@ pub(crate) struct Markers<'a> {
 /// Splats the particles on the grid: each cell's lower x, y and z faces get Σ w (vₐ + cₐ·(x_f − x_p)) / Σ w in
 /// `velocity` and Σ w in `weight` (0 where no particle reaches), and its centre the marker fraction
 /// F = Σ w / `per_cell` (the trilinear weights are a partition of unity, so F = ½ on a flat surface of a
-/// uniform block and 1 inside it). The sums go straight into the fields (see [`scatter`]); the faces on the
-/// grid's upper boundary (in the solid padding) stay zero.
+/// uniform block and 1 inside it, also beside a wall: see [`scatter_centre`]; `volume` is each cell's open
+/// volume fraction, 0 for a closed cell). The sums go straight into the fields (see [`scatter`]); the faces on
+/// the grid's upper boundary (in the solid padding) stay zero.
 pub(crate) fn particles_to_grid(
     grid: &MacGrid,
     buckets: &CellBuckets,
     markers: Markers,
-    per_cell: Real,
+    (per_cell, volume): (Real, &[Real]),
     velocity: &mut FaceField,
     weight_sum: &mut FaceField,
     fraction: &mut Vec<Real>,
@@ -45,7 +46,7 @@ pub(crate) fn particles_to_grid(
             Target::faces(grid, 2, wz),
             Target::cells(grid, fraction),
         ];
-        scatter(grid, buckets, markers, &mut targets);
+        scatter(grid, buckets, markers, volume, &mut targets);
     }
     for a in 0..3 {
         let (vel, wsum) = (&mut velocity.comp[a], &weight_sum.comp[a]);
@@ -60,13 +61,13 @@ pub(crate) fn marker_fraction(
     grid: &MacGrid,
     buckets: &CellBuckets,
     positions: &[Vec3],
-    per_cell: Real,
+    (per_cell, volume): (Real, &[Real]),
     out: &mut Vec<Real>,
 ) {
     out.clear();
     out.resize(grid.cells(), 0.0);
     let markers = Markers { positions, velocities: &[], affine: &[] };
-    scatter(grid, buckets, markers, &mut [Target::cells(grid, out)]);
+    scatter(grid, buckets, markers, volume, &mut [Target::cells(grid, out)]);
     let inv = 1.0 / per_cell;
     out.par_iter_mut().for_each(|f| *f *= inv);
 }
@@ -98,7 +99,7 @@ type LayerSlabs<'a> = [Option<&'a mut [Real]>; 3];
 /// and run in parallel, in three phases one after the other: every sample's sum then has one fixed order (phase,
 /// layer, markers in cell order), so the sums do not depend on the thread count, and nothing is allocated but
 /// the slab views.
-fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, targets: &mut [Target]) {
+fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, volume: &[Real], targets: &mut [Target]) {
     debug_assert!(targets.len() == 1 || targets.len() == 7, "the centre alone, or six face sums and the centre");
     let (layers, plane) = (grid.n[2], grid.n[0] * grid.n[1]);
     let rows: Vec<usize> = targets.iter().map(|t| t.row).collect();
@@ -112,7 +113,11 @@ fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, targets: &mut [Tar
         tasks.into_par_iter().for_each(|(k, mut slabs)| {
             let span = buckets.start[k * plane] as usize..buckets.start[(k + 1) * plane] as usize;
             for p in span {
-                scatter_marker(grid, m, p, k, &rows, &mut slabs);
+                let centre = slabs.len() - 1;
+                scatter_centre(grid, m.positions[p], k, volume, rows[centre], &mut slabs[centre]);
+                if centre > 0 {
+                    scatter_faces(grid, m, p, k, &rows, &mut slabs);
+                }
             }
         });
     }
@@ -128,26 +133,22 @@ fn phase_slabs(data: &mut [Real], slab: usize, layers: usize, phase: usize) -> V
     (0..count).map(|_| [it.next().flatten(), it.next().flatten(), it.next().flatten()]).collect()
 }
 
-/// Adds marker `p` (in cell layer `k`) to the slabs of its layer: with seven targets its face sums and centre
-/// weight, with one its centre weight only.
+/// Adds marker `p` (in cell layer `k`) to the six face sums of its layer (Σ w v and Σ w per component).
 #[inline]
-fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize], slabs: &mut [LayerSlabs]) {
+fn scatter_faces(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize], slabs: &mut [LayerSlabs]) {
     let x = m.positions[p];
     let u = (x - grid.origin) * grid.inv_dx;
-    let centre = slabs.len() - 1;
     let n = [grid.n[0] as isize, grid.n[1] as isize];
-    // Quantity q samples at offset (½, ½, ½) minus ½ along axis q (faces) or nothing (q = 3, the centre).
-    for q in (if centre == 0 { 3 } else { 0 })..4 {
+    // Component q samples at offset (½, ½, ½) minus ½ along axis q.
+    for q in 0..3 {
         let mut offset = Vec3::splat(0.5);
-        if q < 3 {
-            offset[q] = 0.0;
-        }
+        offset[q] = 0.0;
         let t = u - offset;
         let base = crate::floor::floor3(t);
         let f = t - base;
         let b = [base.x as isize, base.y as isize, base.z as isize];
         let weights = [[1.0 - f.x, f.x], [1.0 - f.y, f.y], [1.0 - f.z, f.z]];
-        let value = if q < 3 { m.velocities[p][q] } else { 0.0 };
+        let value = m.velocities[p][q];
         for oz in 0..2 {
             let slot = b[2] + oz as isize - k as isize + 1;
             if !(0..3).contains(&slot) {
@@ -167,12 +168,6 @@ fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize]
                     }
                     let w = wx * wyz;
                     let (c0, c1) = (c0 as usize, c1 as usize);
-                    if q == 3 {
-                        if let Some(s) = &mut slabs[centre][slot] {
-                            s[c0 + rows[centre] * c1] += w;
-                        }
-                        continue;
-                    }
                     let mut v = value;
                     if !m.affine.is_empty() {
                         let c = Vec3::new(c0 as Real, c1 as Real, (b[2] + oz as isize) as Real);
@@ -186,6 +181,64 @@ fn scatter_marker(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize]
                         s[i] += w;
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Adds the trilinear weights of a marker at `x` (in cell layer `k`) to the cell centres around it. Along an
+/// axis where the marker's own cell borders a closed cell (`volume` 0: a wall on that face), the weights for
+/// the layer beyond the wall fold back into the marker's own layer: what its mirror image across the wall
+/// would add there. A cell beside a wall filled with markers then reads F = 1 as an interior cell does,
+/// instead of about 7/8 per wall, so the surface does not dip at the walls and the density correction sees
+/// the markers that crowd against them.
+#[inline]
+fn scatter_centre(
+    grid: &MacGrid,
+    x: Vec3,
+    k: usize,
+    volume: &[Real],
+    row: usize,
+    slabs: &mut [Option<&mut [Real]>; 3],
+) {
+    let u = (x - grid.origin) * grid.inv_dx;
+    let own = grid.cell_of(x);
+    debug_assert_eq!(own[2], k, "the marker's bucket is its cell's layer");
+    let t = u - Vec3::splat(0.5);
+    let base = crate::floor::floor3(t);
+    let f = t - base;
+    let b = [base.x as isize, base.y as isize, base.z as isize];
+    let weights = [[1.0 - f.x, f.x], [1.0 - f.y, f.y], [1.0 - f.z, f.z]];
+    // Per axis, the stencil's layer index each of its two layers lands on (folded beyond a wall).
+    let layer = [0, 1, 2].map(|a| {
+        let (lo, own_a) = (b[a], own[a] as isize);
+        let other = if lo == own_a { lo + 1 } else { lo };
+        let mut beside = own;
+        let closed = (0..grid.n[a] as isize).contains(&other) && {
+            beside[a] = other as usize;
+            volume[grid.cell_index(beside)] == 0.0
+        };
+        [lo, lo + 1].map(|l| if closed && l == other { own_a } else { l })
+    });
+    let n = [grid.n[0] as isize, grid.n[1] as isize];
+    for oz in 0..2 {
+        let slot = layer[2][oz] - k as isize + 1;
+        if !(0..3).contains(&slot) {
+            continue;
+        }
+        let Some(s) = &mut slabs[slot as usize] else { continue };
+        for oy in 0..2 {
+            let c1 = layer[1][oy];
+            if c1 < 0 || c1 >= n[1] {
+                continue;
+            }
+            let wyz = weights[1][oy] * weights[2][oz];
+            for ox in 0..2 {
+                let c0 = layer[0][ox];
+                if c0 < 0 || c0 >= n[0] {
+                    continue;
+                }
+                s[c0 as usize + row * c1 as usize] += weights[0][ox] * wyz;
             }
         }
     }
@@ -235,5 +288,58 @@ pub(crate) fn gather_and_advect(
                 advect(x, *v);
             });
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Aabb;
+    use crate::solver::flip_zhu2005::seeding;
+    use crate::solver::flip_zhu2005::solids::GridSolids;
+
+    /// Jittered markers filling a 0.1 × 0.08 × 0.06 m box of 1 cm cells, and their marker fraction.
+    fn filled_box() -> (MacGrid, Vec<Real>, usize) {
+        let container = Aabb::new(Vec3::ZERO, Vec3::new(0.1, 0.08, 0.06));
+        let (r, dx) = (0.005, 0.01);
+        let grid = MacGrid::covering(&container, dx);
+        let solids = GridSolids::build(&grid, container, &[]).unwrap();
+        let mut points = Vec::new();
+        for k in 0..6 {
+            for j in 0..8 {
+                for i in 0..10 {
+                    points.push(Vec3::new(i as Real + 0.5, j as Real + 0.5, k as Real + 0.5) * dx);
+                }
+            }
+        }
+        let mut x = seeding::markers(&points, r, 2);
+        let (mut buckets, mut perm) = (CellBuckets::default(), Vec::new());
+        buckets.sort(&grid, &x, &mut perm);
+        x = perm.iter().map(|&p| x[p as usize]).collect();
+        let mut fraction = Vec::new();
+        marker_fraction(&grid, &buckets, &x, (8.0, &solids.volume), &mut fraction);
+        (grid, fraction, x.len())
+    }
+
+    #[test]
+    fn a_filled_box_reads_full_cells_at_its_walls_as_inside() {
+        let (grid, fraction, markers) = filled_box();
+        let total: f64 = fraction.iter().map(|&f| f as f64).sum();
+        assert!((total - markers as f64 / 8.0).abs() < 1.0e-3, "the weights add up to {total} cells");
+        let (mut wall, mut inner) = ((0.0, 0), (0.0, 0));
+        for (i, &f) in fraction.iter().enumerate() {
+            let c = grid.cell_at(i);
+            let padding = (0..3).any(|a| c[a] == 0 || c[a] == grid.n[a] - 1);
+            if padding {
+                assert_eq!(f, 0.0, "a closed cell {c:?} holds {f}");
+                continue;
+            }
+            assert!((f - 1.0).abs() < 0.3, "cell {c:?}: F = {f}");
+            let at_wall = (0..3).any(|a| c[a] == 1 || c[a] == grid.n[a] - 2);
+            let sum = if at_wall { &mut wall } else { &mut inner };
+            (sum.0, sum.1) = (sum.0 + f as f64, sum.1 + 1);
+        }
+        let (wall, inner) = (wall.0 / wall.1 as f64, inner.0 / inner.1 as f64);
+        assert!((wall - 1.0).abs() < 0.02 && (inner - 1.0).abs() < 0.02, "mean F: {wall} at the walls, {inner} inside");
     }
 }
