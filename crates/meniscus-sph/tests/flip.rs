@@ -1,5 +1,5 @@
 //! The grid solver (FLIP and APIC) in a resting tank: the markers' pressure against ρ₀ g d, the fluid at rest,
-//! the liquid volume kept. Water 0.2 m deep in a 0.3 × 0.4 × 0.1 m tank, 1 cm cells (r = 5 mm), 3 s (FLIP 4 s).
+//! the liquid volume kept. Water 0.2 m deep in a 0.3 × 0.4 × 0.1 m tank, 1 cm cells (r = 5 mm), FLIP for 3 s, APIC for 5 s.
 
 mod common;
 
