@@ -27,6 +27,15 @@ pub(crate) struct DeviceBuffers {
     pub partials: wgpu::Buffer,
     pub cells: wgpu::Buffer,
     pub faults: wgpu::Buffer,
+    /// Boundary particles (static, then moving), their frames, velocities and cell starts (static, then moving).
+    pub bpos: wgpu::Buffer,
+    pub bframe: wgpu::Buffer,
+    pub bvel: wgpu::Buffer,
+    pub bcells: wgpu::Buffer,
+    /// Static boundary particles: the moving ones follow them in `bpos`, `bframe` and `bvel`.
+    pub static_boundary: usize,
+    /// Per fluid particle: the moving boundary's Σ ψ v·∇W and the applied Σ Δt κ̃ (`bterms` in `dfsph.wgsl`).
+    pub bterms: wgpu::Buffer,
     /// 16 bytes of a reduced value, 16 of the solve state and 16 of the fault flags, for mapping.
     pub staging: wgpu::Buffer,
     pub sort_group: wgpu::BindGroup,
@@ -42,6 +51,8 @@ pub(crate) struct Sizes<'a> {
     pub levels: &'a [ScanLevel],
     pub scan_len: u32,
     pub boundary: &'a BinnedBoundary,
+    /// Boundary particles of the moving solids (placed after the static ones, written every step).
+    pub moving: usize,
 }
 
 fn storage(device: &wgpu::Device, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -101,10 +112,16 @@ impl DeviceBuffers {
         let cells = storage(device, "cells", sizes.scan_len as u64 * 4, none);
         let faults = storage(device, "faults", 16, none);
         let b = sizes.boundary;
-        let storage_init = wgpu::BufferUsages::STORAGE;
-        let bpos = init(device, "boundary", bytemuck::cast_slice(&b.pos_psi), storage_init);
-        let bframe = init(device, "boundary frames", bytemuck::cast_slice(&b.frames), storage_init);
-        let bcells = init(device, "boundary cells", bytemuck::cast_slice(&b.starts), storage_init);
+        let storage_init = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let (fixed, moving) = (b.pos_psi.len(), sizes.moving);
+        let padded = |v: &[[f32; 4]]| [v, &vec![[0.0f32; 4]; moving][..]].concat();
+        let bpos = init(device, "boundary", bytemuck::cast_slice(&padded(&b.pos_psi)), storage_init);
+        let bframe = init(device, "boundary frames", bytemuck::cast_slice(&padded(&b.frames)), storage_init);
+        let bvel = init(device, "boundary velocities", bytemuck::cast_slice(&padded(&b.velocities)), storage_init);
+        // The moving boundary's starts: all at its first slot (no particle) until the first step writes them.
+        let starts = [&b.starts[..], &vec![fixed as u32; b.starts.len()][..]].concat();
+        let bcells = init(device, "boundary cells", bytemuck::cast_slice(&starts), storage_init);
+        let bterms = storage(device, "boundary terms", n * 8, none);
         let staging = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("staging"),
             size: 48,
@@ -137,7 +154,7 @@ impl DeviceBuffers {
             &pipelines.dfsph.layout,
             &[
                 &params, &pos, &vel, &warm, &site, &dens, &acc, &partials, &cells, &bpos, &bframe, &bcells, &faults,
-                &nbrs_lo, &nbrs_hi,
+                &nbrs_lo, &nbrs_hi, &bvel, &bterms,
             ],
         );
         Self {
@@ -155,12 +172,28 @@ impl DeviceBuffers {
             partials,
             cells,
             faults,
+            bpos,
+            bframe,
+            bvel,
+            bcells,
+            static_boundary: fixed,
+            bterms,
             staging,
             sort_group,
             gather_group,
             scan_group,
             dfsph_group,
         }
+    }
+
+    /// Writes the moving solids' boundary particles, binned (`binned.starts` count from the first moving slot).
+    pub fn upload_moving(&self, queue: &wgpu::Queue, binned: &BinnedBoundary) {
+        let at = self.static_boundary as u64 * VEC4;
+        queue.write_buffer(&self.bpos, at, bytemuck::cast_slice(&binned.pos_psi));
+        queue.write_buffer(&self.bframe, at, bytemuck::cast_slice(&binned.frames));
+        queue.write_buffer(&self.bvel, at, bytemuck::cast_slice(&binned.velocities));
+        let starts: Vec<u32> = binned.starts.iter().map(|&s| s + self.static_boundary as u32).collect();
+        queue.write_buffer(&self.bcells, (starts.len() * 4) as u64, bytemuck::cast_slice(&starts));
     }
 
     /// Writes positions and velocities (m, m/s) and the warm starts (κ̃ᵛ, κ̃) of every particle.

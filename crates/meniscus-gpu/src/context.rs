@@ -4,7 +4,7 @@ use crate::GpuError;
 use std::sync::{Arc, Mutex};
 
 /// Storage buffers the DFSPH passes bind at once (see `shaders/dfsph.wgsl`).
-pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 14;
+pub(crate) const STORAGE_BUFFERS_NEEDED: u32 = 16;
 
 /// Fluid neighbours listed per particle (`MAX_NEIGHBORS` in `shaders/dfsph.wgsl`).
 pub(crate) const MAX_NEIGHBORS: u64 = 64;

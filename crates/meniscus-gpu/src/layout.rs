@@ -87,10 +87,11 @@ pub(crate) fn dispatch_size(items: u32, max_per_dim: u32) -> (u32, u32) {
     if groups <= max_per_dim { (groups, 1) } else { (max_per_dim, groups.div_ceil(max_per_dim)) }
 }
 
-/// The static boundary particles sorted by cell: positions with ψ in w, frames, and each cell's first particle
-/// (`cells + 1` entries). Particles off the grid are more than one support outside the container and never
-/// interact with its fluid: they are left out.
-pub(crate) fn bin_boundary(grid: &Grid, positions: &[Vec3], psi: &[Real], frames: &[[f32; 4]]) -> BinnedBoundary {
+/// Boundary particles sorted by cell: positions with ψ in w, frames, velocities (w: 1 where the wall friction
+/// acts, 0 for a free-slip moving solid), and each cell's first particle (`cells + 1` entries). Particles off the
+/// grid are more than one support outside the container and never interact with its fluid: they are left out.
+pub(crate) fn bin_boundary(grid: &Grid, particles: BoundarySlices) -> BinnedBoundary {
+    let BoundarySlices { positions, psi, frames, velocities } = particles;
     let cells = grid.cell_count() as usize;
     let mut keyed: Vec<(u32, u32)> =
         positions.iter().enumerate().filter_map(|(b, &x)| grid.cell_of(x).map(|c| (c, b as u32))).collect();
@@ -102,9 +103,20 @@ pub(crate) fn bin_boundary(grid: &Grid, positions: &[Vec3], psi: &[Real], frames
     for c in 0..cells {
         starts[c + 1] += starts[c];
     }
-    let pos_psi = keyed.iter().map(|&(_, b)| positions[b as usize].extend(psi[b as usize]).to_array()).collect();
-    let frames = keyed.iter().map(|&(_, b)| frames[b as usize]).collect();
-    BinnedBoundary { pos_psi, frames, starts }
+    let pick = |f: &dyn Fn(usize) -> [f32; 4]| keyed.iter().map(|&(_, b)| f(b as usize)).collect::<Vec<_>>();
+    let pos_psi = pick(&|b| positions[b].extend(psi[b]).to_array());
+    let frames = pick(&|b| frames[b]);
+    let velocities = pick(&|b| velocities.map_or([0.0, 0.0, 0.0, 1.0], |v| v[b]));
+    BinnedBoundary { pos_psi, frames, velocities, starts }
+}
+
+/// The arrays [`bin_boundary`] sorts; no velocities: a static boundary (at rest, with friction).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BoundarySlices<'a> {
+    pub positions: &'a [Vec3],
+    pub psi: &'a [Real],
+    pub frames: &'a [[f32; 4]],
+    pub velocities: Option<&'a [[f32; 4]]>,
 }
 
 /// See [`bin_boundary`].
@@ -112,6 +124,7 @@ pub(crate) fn bin_boundary(grid: &Grid, positions: &[Vec3], psi: &[Real], frames
 pub(crate) struct BinnedBoundary {
     pub pos_psi: Vec<[f32; 4]>,
     pub frames: Vec<[f32; 4]>,
+    pub velocities: Vec<[f32; 4]>,
     pub starts: Vec<u32>,
 }
 

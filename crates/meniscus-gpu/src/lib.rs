@@ -81,8 +81,9 @@ fn unsupported(key: impl Into<String>, why: &str) -> GpuError {
     GpuError::Unsupported { key: key.into(), why: why.into() }
 }
 
-/// Fails, naming the scene key, unless the GPU solver can run `config`: DFSPH with boundary particles, static
-/// solids only, no emitters, outflows, domain box, periodic axes, surface tension or adhesion.
+/// Fails, naming the scene key, unless the GPU solver can run `config`: DFSPH with boundary particles (static,
+/// kinematic and rigid-body solids; not no-slip rigid bodies with a boundary viscosity), no emitters, outflows,
+/// domain box, periodic axes, surface tension or adhesion.
 pub fn check_supported(config: &WorldConfig) -> Result<(), GpuError> {
     let SolverConfig::Dfsph(p) = config.solver else {
         return Err(unsupported("solver.method", "only \"dfsph\" runs"));
@@ -93,8 +94,12 @@ pub fn check_supported(config: &WorldConfig) -> Result<(), GpuError> {
     if p.viscosity_solver != meniscus_sph::ViscositySolver::Explicit {
         return Err(unsupported("solver.dfsph.viscosity", "implicit viscosity does not run"));
     }
-    if let Some(k) = config.solids.iter().position(|s| s.is_moving()) {
-        return Err(unsupported(format!("solids[{k}]"), "moving and floating solids do not run"));
+    let no_slip_body =
+        |s: &meniscus_sph::Solid| s.no_slip && matches!(s.motion, meniscus_sph::SolidMotion::Dynamic { .. });
+    if p.boundary_viscosity > 0.0
+        && let Some(k) = config.solids.iter().position(no_slip_body)
+    {
+        return Err(unsupported(format!("solids[{k}].no_slip"), "the wall friction on rigid bodies does not run"));
     }
     if !config.emitters.is_empty() {
         return Err(unsupported("emitters", "emitters do not run"));
@@ -124,8 +129,9 @@ pub fn attach(world: &mut World) -> Result<String, GpuError> {
     let description = format!("{}, room for {} particles", gpu.description, gpu.particle_capacity());
     world.replace_solver(GpuError::AlreadyStepped, |old, particles, _env| {
         let boundary = old.static_boundary().ok_or_else(|| unsupported("solver.method", "only \"dfsph\" runs"))?;
+        let moving = old.moving_solids().cloned().unwrap_or_else(meniscus_sph::MovingBoundary::empty);
         let lattice_sum = old.lattice_kernel_sum(config.particle_radius);
-        let solver = GpuDfsph::new(gpu, &config, params, boundary, particles, lattice_sum)?;
+        let solver = GpuDfsph::new(gpu, &config, params, (boundary, moving), particles, lattice_sum)?;
         Ok(Box::new(solver) as Box<dyn Solver>)
     })?;
     Ok(description)

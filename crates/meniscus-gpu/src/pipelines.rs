@@ -112,8 +112,9 @@ impl Pipelines {
             &[uniform(true), storage(1, false)],
             &["scan_blocks", "add_block_sums"],
         );
-        let dfsph_entries: Vec<_> =
-            std::iter::once(uniform(false)).chain((1..15).map(|b| storage(b, (8..12).contains(&b)))).collect();
+        let dfsph_entries: Vec<_> = std::iter::once(uniform(false))
+            .chain((1..17).map(|b| storage(b, (8..12).contains(&b) || b == 15)))
+            .collect();
         let dfsph = Module::new(
             device,
             "dfsph",

@@ -9,7 +9,7 @@
 use crate::GpuError;
 use crate::buffers::{DeviceBuffers, Sizes, read_mapped};
 use crate::context::GpuDevice;
-use crate::layout::{Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
+use crate::layout::{BoundarySlices, Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
 use crate::pipelines::Pipelines;
 use crate::readback::ReadBacks;
 use meniscus_sph::FluidParticles;
@@ -18,7 +18,8 @@ use meniscus_sph::backend::FRICTION_EPS;
 use meniscus_sph::backend::MIN_NEIGHBORS_FOR_DIVERGENCE;
 use meniscus_sph::backend::ParticleScan;
 use meniscus_sph::backend::{Environment, FluidNeighbors, Solver, StepReport};
-use meniscus_sph::{DfsphParams, DfsphState, Real, SolverState, Vec3, WorldConfig};
+use meniscus_sph::kernels::CubicSpline;
+use meniscus_sph::{DfsphParams, DfsphState, MovingBoundary, Real, SolidPose, SolverState, Vec3, WorldConfig};
 
 /// Solve iterations recorded per submission: the GPU stops the solve itself (`finish_solve`), so iterations past
 /// the stopping point cost a flag test each, and the host waits once per batch instead of once per iteration.
@@ -61,21 +62,29 @@ pub struct GpuDfsph {
     boundary_positions: Vec<Vec3>,
     /// Frames' particles on their way back to the host ([`Solver::begin_read_back`]).
     read_backs: ReadBacks,
+    /// Moving solids and rigid bodies: placed on the host at the start of each step and written to the device;
+    /// the bodies take the fluid's impulses (reduced on the host from the device's applied stiffnesses).
+    moving: MovingBoundary,
+    /// The static boundary the bodies' contacts meet (only with rigid bodies).
+    contact_walls: Option<BoundaryParticles>,
+    grid: Grid,
+    kernel: CubicSpline,
 }
 
 impl GpuDfsph {
     /// A solver on `gpu` for the world of `config` (solver `dfsph`, see [`crate::check_supported`]) with its
-    /// static `boundary` and `particles`; `lattice_sum` is the CPU solver's rest-lattice kernel sum.
+    /// static `boundary`, its `moving` solids and `particles`; `lattice_sum` is the CPU solver's rest-lattice
+    /// kernel sum.
     pub fn new(
         gpu: GpuDevice,
         config: &WorldConfig,
         dfsph: DfsphParams,
-        boundary: &BoundaryParticles,
+        (boundary, moving): (&BoundaryParticles, MovingBoundary),
         particles: &FluidParticles,
         lattice_sum: Real,
     ) -> Result<Self, GpuError> {
         let n = particles.len();
-        gpu.check_capacity(n.max(boundary.positions.len()))?;
+        gpu.check_capacity(n.max(boundary.positions.len() + moving.len()))?;
         let r = config.particle_radius;
         let h = 4.0 * r;
         let grid = Grid::new(&config.container, h);
@@ -87,7 +96,9 @@ impl GpuDfsph {
         }
         let (levels, scan_len) = scan_levels(cells as u32 + 1);
         let frames: Vec<[f32; 4]> = boundary.frames.iter().map(|f| f.to_array()).collect();
-        let binned = bin_boundary(&grid, &boundary.positions, &boundary.psi, &frames);
+        let slices =
+            BoundarySlices { positions: &boundary.positions, psi: &boundary.psi, frames: &frames, velocities: None };
+        let binned = bin_boundary(&grid, slices);
         let groups = dispatch_size(n as u32, max_dim);
         let cell_groups = dispatch_size(cells as u32, max_dim);
         let pipelines = Pipelines::new(&gpu.device);
@@ -97,6 +108,7 @@ impl GpuDfsph {
             levels: &levels,
             scan_len,
             boundary: &binned,
+            moving: moving.len(),
         };
         let buffers = DeviceBuffers::new(&gpu, &pipelines, sizes);
         let kernel = meniscus_sph::kernels::CubicSpline::new(h);
@@ -136,7 +148,49 @@ impl GpuDfsph {
             fault: None,
             boundary_positions: boundary.positions.clone(),
             read_backs: ReadBacks::default(),
+            contact_walls: moving.has_bodies().then(|| boundary.clone()),
+            moving,
+            grid,
+            kernel,
         })
+    }
+
+    /// Places the moving solids at the step's start time and writes their boundary particles to the device.
+    fn upload_moving(&mut self) {
+        self.moving.place(self.time as Real);
+        let no_slip: Vec<f32> = self.moving.solids.iter().map(|s| f32::from(u8::from(s.no_slip))).collect();
+        let mut velocities = vec![[0.0; 4]; self.moving.len()];
+        for (k, s) in self.moving.solids.iter().enumerate() {
+            for b in s.particle_range() {
+                velocities[b] = self.moving.particle_velocities()[b].extend(no_slip[k]).to_array();
+            }
+        }
+        let frames: Vec<[f32; 4]> = self.moving.particle_frames().iter().map(|f| f.to_array()).collect();
+        let slices = BoundarySlices {
+            positions: self.moving.particle_positions(),
+            psi: self.moving.particle_psi(),
+            frames: &frames,
+            velocities: Some(&velocities),
+        };
+        self.buffers.upload_moving(&self.gpu.queue, &bin_boundary(&self.grid, slices));
+    }
+
+    /// The rigid bodies' step: the fluid's impulses of this step's solves on every moving solid (from the
+    /// positions and applied stiffnesses read back), then gravity and the contacts, as the CPU solver does.
+    fn advance_bodies(&mut self, gravity: Vec3, dt: Real) -> Result<(), String> {
+        let b = &self.buffers;
+        let parts = self.read_buffers(&[(&b.pos, b.n as u64 * 16), (&b.bterms, b.n as u64 * 8)])?;
+        let x: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&parts[0]);
+        let terms: Vec<[f32; 2]> = bytemuck::pod_collect_to_vec(&parts[1]);
+        let x: Vec<Vec3> = x.iter().map(|e| Vec3::new(e[0], e[1], e[2])).collect();
+        let coefficients: Vec<Real> = terms.iter().map(|t| self.mass * t[1]).collect();
+        let impulses = meniscus_sph::backend::fluid_impulses_from(&self.moving, &x, &coefficients, &self.kernel);
+        for (s, (j, l)) in self.moving.solids.iter_mut().zip(impulses) {
+            (s.fluid_impulse, s.fluid_angular_impulse) = (j, l);
+        }
+        let walls = self.contact_walls.as_ref().ok_or("rigid bodies without their contact walls")?;
+        meniscus_sph::backend::advance_free_bodies(&mut self.moving, walls, gravity, dt, self.particle_radius);
+        Ok(())
     }
 
     /// "name (backend)" of the adapter.
@@ -286,6 +340,9 @@ impl GpuDfsph {
         self.params.viscous[2] = xsph * self.mass;
         self.params.gravity = env.gravity.extend(if morris { 1.0 } else { 0.0 }).to_array();
         self.write_params();
+        if !self.moving.is_empty() {
+            self.upload_moving();
+        }
         let mut encoder = self.encoder();
         encoder.clear_buffer(&self.buffers.faults, 0, None);
         self.sort_passes(&mut encoder);
@@ -298,13 +355,16 @@ impl GpuDfsph {
             (0, 0.0)
         };
         self.particle_passes(&mut encoder, &["non_pressure", "finish"]);
-        let v_max = self.submit_and_read(encoder)?.0[1].sqrt();
+        let v_max = self.submit_and_read(encoder)?.0[1].sqrt().max(self.moving.max_speed());
         let ts = env.time_step;
         let dt = if v_max > 0.0 { ts.cfl_factor * 2.0 * self.particle_radius / v_max } else { ts.max_dt };
         let dt = if dt.is_finite() { dt.clamp(ts.min_dt, ts.max_dt) } else { ts.min_dt };
         self.params.fluid[2] = dt;
         self.write_params();
         let (pressure_iterations, final_density_error) = self.solve(self.encoder(), false, rho0)?;
+        if self.moving.has_bodies() {
+            self.advance_bodies(env.gravity, dt)?;
+        }
         let mut encoder = self.encoder();
         self.particle_passes(&mut encoder, &["advect", "finish"]);
         let (stats, faults) = self.submit_and_read(encoder)?;
@@ -476,7 +536,15 @@ impl Solver for GpuDfsph {
         Some(&self.boundary_positions)
     }
 
-    /// The CPU solver's state (κ̃, κ̃ᵛ, the last Δt, the clock, no bodies), so checkpoints move between devices.
+    fn solid_poses(&self) -> Vec<SolidPose> {
+        self.moving.poses(self.time as Real)
+    }
+
+    fn moving_solids(&self) -> Option<&MovingBoundary> {
+        Some(&self.moving)
+    }
+
+    /// The CPU solver's state (κ̃, κ̃ᵛ, the last Δt, the clock, the bodies), so checkpoints move between devices.
     fn save_state(&self) -> SolverState {
         let warm = match &self.pending {
             Some(w) => w.clone(),
@@ -487,7 +555,7 @@ impl Solver for GpuDfsph {
             kappa_v: warm.iter().map(|w| w[0]).collect(),
             last_dt: self.last_dt,
             clock: self.time,
-            bodies: Vec::new(),
+            bodies: self.moving.dynamic_states(),
         })
     }
 
@@ -499,9 +567,10 @@ impl Solver for GpuDfsph {
             return Err(format!("the GPU solver holds {} particles, the state {particles}", self.buffers.n));
         }
         let fits = |a: &[Real]| a.is_empty() || a.len() == particles;
-        if !fits(&kappa) || !fits(&kappa_v) || !bodies.is_empty() {
-            return Err("dfsph state does not fit a GPU world (no rigid bodies)".into());
+        if !fits(&kappa) || !fits(&kappa_v) {
+            return Err("dfsph state does not fit the GPU world's particles".into());
         }
+        self.moving.set_dynamic_states(&bodies)?;
         let at = |a: &[Real], i: usize| a.get(i).copied().unwrap_or(0.0);
         self.pending = Some((0..particles).map(|i| [at(&kappa_v, i), at(&kappa, i)]).collect());
         (self.last_dt, self.time) = (last_dt, clock);

@@ -38,7 +38,8 @@ fn gpu_counts(config: &WorldConfig, positions: Vec<Vec3>) -> (Vec<Vec3>, Vec<[u3
     );
     let particles = FluidParticles::at_rest(positions, 1.0, 1000.0);
     let gpu = meniscus_gpu::GpuDevice::new().expect("a GPU adapter (lavapipe in CI)");
-    let mut solver = GpuDfsph::new(gpu, config, DfsphParams::default(), &boundary, &particles, 1.0).unwrap();
+    let walls = (&boundary, meniscus_sph::MovingBoundary::empty());
+    let mut solver = GpuDfsph::new(gpu, config, DfsphParams::default(), walls, &particles, 1.0).unwrap();
     let (x, counts) = solver.neighbor_counts(&particles).unwrap();
     (x, counts, boundary.positions.clone())
 }

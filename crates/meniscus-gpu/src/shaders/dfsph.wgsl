@@ -19,7 +19,8 @@
 @group(0) @binding(7) var<storage, read_write> partials: array<vec4f>;
 @group(0) @binding(8) var<storage, read> cells: array<u32>;
 // Boundary particles: position (xyz) and ψ (w, kg); their surface frames (normal, depth) for the no-slip
-// friction; their cell starts on the same grid.
+// friction; their cell starts on the same grid. The static boundary comes first, the moving solids' particles
+// after it, with their own cell starts after the static ones (`moving_cell`), rebinned every step.
 @group(0) @binding(9) var<storage, read> bpos: array<vec4f>;
 @group(0) @binding(10) var<storage, read> bframe: array<vec4f>;
 @group(0) @binding(11) var<storage, read> bcells: array<u32>;
@@ -31,6 +32,17 @@
 // buffer and the second in another, so that each binding stays within the adapter's binding size.
 @group(0) @binding(13) var<storage, read_write> nbrs_lo: array<u32>;
 @group(0) @binding(14) var<storage, read_write> nbrs_hi: array<u32>;
+// Boundary particle velocities (xyz, m/s; zero for the static boundary).
+@group(0) @binding(15) var<storage, read> bvel: array<vec4f>;
+// Per fluid particle: Σᵦ ψᵦ vᵦ·∇Wᵢᵦ (x, kg/(m³ s), the moving boundary's share of Dρᵢ/Dt, fixed for the step) and
+// Σ Δt κ̃ᵢ over this step's velocity passes, warm starts included (y, m⁵/(kg s)): times m, the factor of
+// ψᵦ∇Wᵢᵦ in the impulse particle i gives a moving solid (read back for the rigid bodies).
+@group(0) @binding(16) var<storage, read_write> bterms: array<vec2f>;
+
+// Index in `bcells` of the moving boundary's start of cell `c` (after the static starts of every cell and the end).
+fn moving_cell(c: u32) -> u32 {
+    return c + p.dims_n.x * p.dims_n.y * p.dims_n.z + 1u;
+}
 
 const MAX_NEIGHBORS: u32 = 64u;
 const HALF_NEIGHBORS: u32 = 32u;
@@ -141,6 +153,7 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
     var grad_sum = vec3f(0.0);
     var grad_sq = 0.0;
     var bgrad = vec3f(0.0);
+    var source = 0.0;
     var count = 0u;
     var fluid = 0u;
     for (var r = 0u; r < 9u; r++) {
@@ -160,15 +173,20 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
                 fluid++;
             }
         }
-        for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
-            let xb = bpos[b];
-            let d = xi - xb.xyz;
-            let r2 = dot(d, d);
-            if r2 <= h2 {
-                let len = sqrt(r2);
-                rho += xb.w * kernel_w(len * p.kernel.y);
-                bgrad += xb.w * kernel_grad(d, len);
-                count++;
+        for (var part = 0u; part < 2u; part++) {
+            let at = select(first, moving_cell(first), part == 1u);
+            for (var b = bcells[at]; b < bcells[at + 3u]; b++) {
+                let xb = bpos[b];
+                let d = xi - xb.xyz;
+                let r2 = dot(d, d);
+                if r2 <= h2 {
+                    let len = sqrt(r2);
+                    let g = xb.w * kernel_grad(d, len);
+                    rho += xb.w * kernel_w(len * p.kernel.y);
+                    bgrad += g;
+                    source += dot(bvel[b].xyz, g);
+                    count++;
+                }
             }
         }
     }
@@ -182,16 +200,17 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
         atomicMax(&faults[2], fluid);
     }
     site[i] = vec4f(bgrad, alpha);
+    bterms[i] = vec2f(source, 0.0);
     dens[i] = vec4f(rho, f32(count + fluid), f32(min(fluid, MAX_NEIGHBORS)), 0.0);
     acc[i].w = 0.0;
 }
 
-// Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + vᵢ·Σᵦ ψᵦ∇Wᵢᵦ (static boundary particles do not move).
+// Dρᵢ/Dt = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + Σᵦ ψᵦ (vᵢ − vᵦ)·∇Wᵢᵦ, the boundary's sums taken by the density pass.
 fn density_rate(i: u32) -> f32 {
     let m = p.fluid.x;
     let xi = pos[i].xyz;
     let vi = vel[i].xyz;
-    var rate = dot(vi, site[i].xyz);
+    var rate = dot(vi, site[i].xyz) - bterms[i].x;
     let listed = u32(dens[i].z);
     for (var k = 0u; k < listed; k++) {
         let j = neighbor(k, i);
@@ -249,6 +268,7 @@ fn velocity_update(i: u32, dt: f32) -> f32 {
         a += (m * (ki + dens[j].w)) * kernel_grad(d, length(d));
     }
     vel[i] = vec4f(vel[i].xyz - dt * a, 0.0);
+    bterms[i].y += dt * ki;
     let rho = dens[i].x;
     acc[i].w += ki * rho * rho;
     return ki;
@@ -372,13 +392,19 @@ fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
             var f = vec3f(0.0);
             for (var r = 0u; r < 9u; r++) {
                 let first = row_first_cell(c, r);
-                for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
-                    let xb = bpos[b];
-                    let d = xi - xb.xyz;
-                    let r2 = dot(d, d);
-                    if r2 <= h2 {
-                        let beta = morris_beta(xi, xb.xyz, bframe[b]);
-                        f += (xb.w * beta * dot(vi, d) / (r2 + eps)) * kernel_grad(d, sqrt(r2));
+                for (var part = 0u; part < 2u; part++) {
+                    let at = select(first, moving_cell(first), part == 1u);
+                    for (var b = bcells[at]; b < bcells[at + 3u]; b++) {
+                        let xb = bpos[b];
+                        let d = xi - xb.xyz;
+                        let r2 = dot(d, d);
+                        if r2 <= h2 {
+                            let beta = morris_beta(xi, xb.xyz, bframe[b]);
+                            let vib = vi - bvel[b].xyz;
+                            // bvel.w: 1 where the wall friction acts (the static walls, no-slip moving solids).
+                            let psi = xb.w * bvel[b].w;
+                            f += (psi * beta * dot(vib, d) / (r2 + eps)) * kernel_grad(d, sqrt(r2));
+                        }
                     }
                 }
             }
@@ -452,9 +478,12 @@ fn neighbor_counts(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_i
             let d = xi - pos[j].xyz;
             fluid += select(0u, 1u, dot(d, d) <= h2 && j != i);
         }
-        for (var b = bcells[first]; b < bcells[first + 3u]; b++) {
-            let d = xi - bpos[b].xyz;
-            boundary += select(0u, 1u, dot(d, d) <= h2);
+        for (var part = 0u; part < 2u; part++) {
+            let at = select(first, moving_cell(first), part == 1u);
+            for (var b = bcells[at]; b < bcells[at + 3u]; b++) {
+                let d = xi - bpos[b].xyz;
+                boundary += select(0u, 1u, dot(d, d) <= h2);
+            }
         }
     }
     let listed = u32(dens[i].z);

@@ -77,6 +77,11 @@ impl MovingSolid {
         }
     }
 
+    /// Its particles' indices in the arrays of [`MovingBoundary`].
+    pub fn particle_range(&self) -> Range<usize> {
+        self.range.clone()
+    }
+
     /// The rigid body, for dynamic solids.
     pub fn body(&self) -> Option<&RigidBody> {
         match &self.driver {
@@ -262,6 +267,31 @@ impl MovingBoundary {
             }
         }
         Ok(())
+    }
+
+    /// World positions (m) of every particle at the last [`Self::place`], solid after solid.
+    pub fn particle_positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// Velocities (m/s) of the same particles.
+    pub fn particle_velocities(&self) -> &[Vec3] {
+        &self.velocities
+    }
+
+    /// Akinci pseudo-masses ψᵦ = ρ₀ Vᵦ (kg) of the same particles.
+    pub fn particle_psi(&self) -> &[Real] {
+        &self.psi
+    }
+
+    /// Surface normal (xyz) and depth (w, m) of the same particles, rotated with their solids.
+    pub fn particle_frames(&self) -> &[Vec4] {
+        &self.frames
+    }
+
+    /// True when some solid is a free rigid body.
+    pub fn has_bodies(&self) -> bool {
+        self.solids.iter().any(|s| s.body().is_some())
     }
 
     /// The largest particle speed (m/s), for the CFL condition.

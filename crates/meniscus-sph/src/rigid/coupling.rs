@@ -81,6 +81,31 @@ pub(crate) fn fluid_impulses(
     sum_in_chunks(x.len(), n, chunk)
 }
 
+/// [`fluid_impulses`] for a solver that keeps its own stiffnesses (the GPU's): `coefficients[i]` is particle i's
+/// m (Δt_div κ̃ᵢᵛ + Δt κ̃ᵢ) (m⁵/s: the factor of ψᵦ∇Wᵢᵦ in its impulse, the applied stiffnesses with their warm
+/// starts), 0 where it gave none.
+pub fn fluid_impulses_from(
+    moving: &MovingBoundary,
+    x: &[Vec3],
+    coefficients: &[Real],
+    kernel: &CubicSpline,
+) -> Vec<(Vec3, Vec3)> {
+    let impulses = Impulses { mass: 1.0, divergence: (1.0, coefficients), pressure: (0.0, coefficients) };
+    fluid_impulses(moving, x, &CouplingInput { impulses, kernel }, |i| coefficients[i] != 0.0)
+}
+
+/// [`advance_bodies`] for other crates' solvers: every dynamic body of `moving` over `dt` (s) with the fluid
+/// impulses its solids hold, gravity and the contacts with `boundary`.
+pub fn advance_free_bodies(
+    moving: &mut MovingBoundary,
+    boundary: &BoundaryParticles,
+    gravity: Vec3,
+    dt: Real,
+    radius: Real,
+) {
+    advance_bodies(moving, boundary, gravity, dt, radius);
+}
+
 /// Runs `chunk` over fixed chunks of `particles` in parallel and adds its per-solid results in chunk order: the
 /// sum does not depend on the thread count or scheduling.
 fn sum_in_chunks(
