@@ -81,9 +81,10 @@ pub(crate) fn fluid_impulses(
     sum_in_chunks(x.len(), n, chunk)
 }
 
-/// [`fluid_impulses`] for a solver that keeps its own stiffnesses (the GPU's): `coefficients[i]` is particle i's
-/// m (Δt_div κ̃ᵢᵛ + Δt κ̃ᵢ) (m⁵/s: the factor of ψᵦ∇Wᵢᵦ in its impulse, the applied stiffnesses with their warm
-/// starts), 0 where it gave none.
+/// The fluid's impulse (N·s) and angular impulse (N·m·s) on every moving solid, as the CPU DFSPH solver reduces
+/// them (Akinci et al. 2012, §5), for a solver that keeps its own stiffnesses (the GPU's): `coefficients[i]` is
+/// particle i's m (Δt_div κ̃ᵢᵛ + Δt κ̃ᵢ) (m⁵/s: the factor of ψᵦ∇Wᵢᵦ in its impulse, the applied stiffnesses
+/// with their warm starts), 0 where it gave none.
 pub fn fluid_impulses_from(
     moving: &MovingBoundary,
     x: &[Vec3],
@@ -94,8 +95,8 @@ pub fn fluid_impulses_from(
     fluid_impulses(moving, x, &CouplingInput { impulses, kernel }, |i| coefficients[i] != 0.0)
 }
 
-/// [`advance_bodies`] for other crates' solvers: every dynamic body of `moving` over `dt` (s) with the fluid
-/// impulses its solids hold, gravity and the contacts with `boundary`.
+/// The CPU DFSPH solver's rigid-body step for other crates' solvers: every dynamic body of `moving` over `dt` (s)
+/// with the fluid impulses its solids hold, gravity and the contacts with `boundary`.
 pub fn advance_free_bodies(
     moving: &mut MovingBoundary,
     boundary: &BoundaryParticles,
