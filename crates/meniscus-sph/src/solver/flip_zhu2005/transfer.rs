@@ -193,14 +193,7 @@ fn scatter_faces(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize],
 /// instead of about 7/8 per wall, so the surface does not dip at the walls and the density correction sees
 /// the markers that crowd against them.
 #[inline]
-fn scatter_centre(
-    grid: &MacGrid,
-    x: Vec3,
-    k: usize,
-    volume: &[Real],
-    row: usize,
-    slabs: &mut [Option<&mut [Real]>; 3],
-) {
+fn scatter_centre(grid: &MacGrid, x: Vec3, k: usize, volume: &[Real], row: usize, slabs: &mut LayerSlabs) {
     let u = (x - grid.origin) * grid.inv_dx;
     let own = grid.cell_of(x);
     debug_assert_eq!(own[2], k, "the marker's bucket is its cell's layer");
