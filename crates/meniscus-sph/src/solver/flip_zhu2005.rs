@@ -170,7 +170,7 @@ impl Flip {
             grid,
             &b.buckets,
             markers,
-            (per_cell, &self.solids.volume),
+            (per_cell, &self.solids.closed_sides),
             &mut b.velocity,
             &mut b.weight,
             &mut b.fraction,
@@ -243,7 +243,7 @@ impl Flip {
         if !self.affine.is_empty() {
             permute_into(&mut self.affine, &b.perm, &mut b.affine_scratch);
         }
-        let cells = (self.per_cell, &solids.volume[..]);
+        let cells = (self.per_cell, &solids.closed_sides[..]);
         transfer::marker_fraction(grid, &b.buckets, &particles.positions, cells, &mut b.fraction);
         b.poisson.assemble(grid, &b.fraction, solids, None);
         let rhs = b.poisson.density_rhs(&b.fraction, solids, grid.dx);

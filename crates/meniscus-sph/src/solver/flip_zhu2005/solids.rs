@@ -97,6 +97,9 @@ pub(crate) struct GridSolids {
     pub(crate) velocity: FaceField,
     /// Open fraction of every cell's volume.
     pub(crate) volume: Vec<Real>,
+    /// Per cell, which of its six neighbours are closed (no open volume): bit 2a towards −a, bit 2a + 1 towards
+    /// +a (none beyond the grid), for the marker fraction's fold at walls (`transfer.rs`).
+    pub(crate) closed_sides: Vec<u8>,
     /// Per face, the index in `meshes` of the dynamic body whose velocity it took (`NO_BODY` for none); empty
     /// without dynamic bodies.
     pub(crate) owner: [Vec<u32>; 3],
@@ -127,6 +130,7 @@ impl GridSolids {
             open: FaceField::zeros(grid),
             velocity: FaceField::zeros(grid),
             volume: Vec::new(),
+            closed_sides: Vec::new(),
             owner: [Vec::new(), Vec::new(), Vec::new()],
             moving,
             moved_nodes: None,
@@ -233,6 +237,7 @@ impl GridSolids {
             }
         });
         self.volume = volume;
+        self.closed_sides = closed_sides(grid, &self.volume);
     }
 
     /// The open fraction of cell `c`'s volume: from a corner farther than the cell's diagonal from every
@@ -469,6 +474,31 @@ impl GridSolids {
         );
         g.normalize_or_zero()
     }
+}
+
+/// [`GridSolids::closed_sides`] from the cells' open volumes.
+fn closed_sides(grid: &MacGrid, volume: &[Real]) -> Vec<u8> {
+    (0..volume.len())
+        .into_par_iter()
+        .map(|i| {
+            let c = grid.cell_at(i);
+            let mut sides = 0u8;
+            for a in 0..3 {
+                for (bit, step) in [(2 * a, -1isize), (2 * a + 1, 1)] {
+                    let x = c[a] as isize + step;
+                    if x < 0 || x >= grid.n[a] as isize {
+                        continue;
+                    }
+                    let mut nb = c;
+                    nb[a] = x as usize;
+                    if volume[grid.cell_index(nb)] == 0.0 {
+                        sides |= 1 << bit;
+                    }
+                }
+            }
+            sides
+        })
+        .collect()
 }
 
 /// The fraction of a square face where the bilinear-free linear interpolant of the corner values (counter-

@@ -18,14 +18,14 @@ pub(crate) struct Markers<'a> {
 /// Splats the particles on the grid: each cell's lower x, y and z faces get Σ w (vₐ + cₐ·(x_f − x_p)) / Σ w in
 /// `velocity` and Σ w in `weight` (0 where no particle reaches), and its centre the marker fraction
 /// F = Σ w / `per_cell` (the trilinear weights are a partition of unity, so F = ½ on a flat surface of a
-/// uniform block and 1 inside it, also beside a wall: see [`scatter_centre`]; `volume` is each cell's open
-/// volume fraction, 0 for a closed cell). The sums go straight into the fields (see [`scatter`]); the faces on
+/// uniform block and 1 inside it, also beside a wall: see [`scatter_centre`]; `closed_sides` marks each cell's
+/// closed neighbours, `GridSolids::closed_sides`). The sums go straight into the fields (see [`scatter`]); the faces on
 /// the grid's upper boundary (in the solid padding) stay zero.
 pub(crate) fn particles_to_grid(
     grid: &MacGrid,
     buckets: &CellBuckets,
     markers: Markers,
-    (per_cell, volume): (Real, &[Real]),
+    (per_cell, closed_sides): (Real, &[u8]),
     velocity: &mut FaceField,
     weight_sum: &mut FaceField,
     fraction: &mut Vec<Real>,
@@ -46,7 +46,7 @@ pub(crate) fn particles_to_grid(
             Target::faces(grid, 2, wz),
             Target::cells(grid, fraction),
         ];
-        scatter(grid, buckets, markers, volume, &mut targets);
+        scatter(grid, buckets, markers, closed_sides, &mut targets);
     }
     for a in 0..3 {
         let (vel, wsum) = (&mut velocity.comp[a], &weight_sum.comp[a]);
@@ -61,13 +61,13 @@ pub(crate) fn marker_fraction(
     grid: &MacGrid,
     buckets: &CellBuckets,
     positions: &[Vec3],
-    (per_cell, volume): (Real, &[Real]),
+    (per_cell, closed_sides): (Real, &[u8]),
     out: &mut Vec<Real>,
 ) {
     out.clear();
     out.resize(grid.cells(), 0.0);
     let markers = Markers { positions, velocities: &[], affine: &[] };
-    scatter(grid, buckets, markers, volume, &mut [Target::cells(grid, out)]);
+    scatter(grid, buckets, markers, closed_sides, &mut [Target::cells(grid, out)]);
     let inv = 1.0 / per_cell;
     out.par_iter_mut().for_each(|f| *f *= inv);
 }
@@ -99,7 +99,7 @@ type LayerSlabs<'a> = [Option<&'a mut [Real]>; 3];
 /// and run in parallel, in three phases one after the other: every sample's sum then has one fixed order (phase,
 /// layer, markers in cell order), so the sums do not depend on the thread count, and nothing is allocated but
 /// the slab views.
-fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, volume: &[Real], targets: &mut [Target]) {
+fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, closed_sides: &[u8], targets: &mut [Target]) {
     debug_assert!(targets.len() == 1 || targets.len() == 7, "the centre alone, or six face sums and the centre");
     let (layers, plane) = (grid.n[2], grid.n[0] * grid.n[1]);
     let rows: Vec<usize> = targets.iter().map(|t| t.row).collect();
@@ -114,7 +114,7 @@ fn scatter(grid: &MacGrid, buckets: &CellBuckets, m: Markers, volume: &[Real], t
             let span = buckets.start[k * plane] as usize..buckets.start[(k + 1) * plane] as usize;
             for p in span {
                 let centre = slabs.len() - 1;
-                scatter_centre(grid, m.positions[p], k, volume, rows[centre], &mut slabs[centre]);
+                scatter_centre(grid, m.positions[p], k, closed_sides, rows[centre], &mut slabs[centre]);
                 if centre > 0 {
                     scatter_faces(grid, m, p, k, &rows, &mut slabs);
                 }
@@ -187,13 +187,13 @@ fn scatter_faces(grid: &MacGrid, m: Markers, p: usize, k: usize, rows: &[usize],
 }
 
 /// Adds the trilinear weights of a marker at `x` (in cell layer `k`) to the cell centres around it. Along an
-/// axis where the marker's own cell borders a closed cell (`volume` 0: a wall on that face), the weights for
+/// axis where the marker's own cell borders a closed cell (`closed_sides`: a wall on that face), the weights for
 /// the layer beyond the wall fold back into the marker's own layer: what its mirror image across the wall
 /// would add there. A cell beside a wall filled with markers then reads F = 1 as an interior cell does,
 /// instead of about 7/8 per wall, so the surface does not dip at the walls and the density correction sees
 /// the markers that crowd against them.
 #[inline]
-fn scatter_centre(grid: &MacGrid, x: Vec3, k: usize, volume: &[Real], row: usize, slabs: &mut LayerSlabs) {
+fn scatter_centre(grid: &MacGrid, x: Vec3, k: usize, closed_sides: &[u8], row: usize, slabs: &mut LayerSlabs) {
     let u = (x - grid.origin) * grid.inv_dx;
     let own = grid.cell_of(x);
     debug_assert_eq!(own[2], k, "the marker's bucket is its cell's layer");
@@ -203,14 +203,11 @@ fn scatter_centre(grid: &MacGrid, x: Vec3, k: usize, volume: &[Real], row: usize
     let b = [base.x as isize, base.y as isize, base.z as isize];
     let weights = [[1.0 - f.x, f.x], [1.0 - f.y, f.y], [1.0 - f.z, f.z]];
     // Per axis, the stencil's layer index each of its two layers lands on (folded beyond a wall).
+    let sides = closed_sides[grid.cell_index(own)];
     let layer = [0, 1, 2].map(|a| {
         let (lo, own_a) = (b[a], own[a] as isize);
-        let other = if lo == own_a { lo + 1 } else { lo };
-        let mut beside = own;
-        let closed = (0..grid.n[a] as isize).contains(&other) && {
-            beside[a] = other as usize;
-            volume[grid.cell_index(beside)] == 0.0
-        };
+        let (other, bit) = if lo == own_a { (lo + 1, 2 * a + 1) } else { (lo, 2 * a) };
+        let closed = (sides >> bit) & 1 == 1;
         [lo, lo + 1].map(|l| if closed && l == other { own_a } else { l })
     });
     let n = [grid.n[0] as isize, grid.n[1] as isize];
@@ -310,7 +307,7 @@ mod tests {
         buckets.sort(&grid, &x, &mut perm);
         x = perm.iter().map(|&p| x[p as usize]).collect();
         let mut fraction = Vec::new();
-        marker_fraction(&grid, &buckets, &x, (8.0, &solids.volume), &mut fraction);
+        marker_fraction(&grid, &buckets, &x, (8.0, &solids.closed_sides), &mut fraction);
         (grid, fraction, x.len())
     }
 
