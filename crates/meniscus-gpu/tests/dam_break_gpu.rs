@@ -8,6 +8,7 @@
 mod support;
 use meniscus_sph::{ComputeDevice, Real, SolverConfig, Vec3, World, WorldConfig};
 use std::time::Instant;
+use support::world;
 
 /// Column width a of the built-in dam break (m).
 const A: Real = 0.25;
@@ -17,15 +18,6 @@ fn config() -> WorldConfig {
     c.particle_radius = 0.0125;
     c.container.max.x = 8.0 * A;
     c
-}
-
-fn world(config: &WorldConfig, device: ComputeDevice) -> World {
-    let mut world = World::new(config.clone()).unwrap();
-    if device == ComputeDevice::Gpu {
-        let adapter = meniscus_gpu::attach(&mut world).expect("a GPU adapter (lavapipe in CI)");
-        println!("GPU: {adapter}");
-    }
-    world
 }
 
 /// The surge front (m): the x of the `deep`-th farthest particle within a/4 of the floor, plus r (as the

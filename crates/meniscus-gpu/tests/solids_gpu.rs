@@ -4,42 +4,24 @@
 //! are bit for bit equal; a checkpoint resumed on the GPU repeats the run). Small tanks at r = 1 cm, so that
 //! lavapipe steps them in CI. These tests FAIL when no adapter is found, unless `MENISCUS_SKIP_GPU_TESTS=1` is set.
 
+#[path = "../../meniscus-sph/tests/common/mod.rs"]
+mod common;
 mod support;
 use meniscus_sph::{
-    Aabb, ComputeDevice, DfsphParams, FluidProperties, Motion, Real, Solid, SolidMotion, SolidShape, SolverConfig,
-    TimeStepParams, Transform, Vec3, World, WorldConfig,
+    Aabb, ComputeDevice, Motion, Real, Solid, SolidMotion, SolidShape, SolverConfig, Transform, Vec3, World,
+    WorldConfig,
 };
+use support::world;
 
 const R: Real = 0.01;
 
+/// Water of `water` (x from the far wall, y, z) in a tank of `size`, with `solid`; steps of at most 2 ms.
 fn tank(size: Vec3, water: Vec3, solid: Solid) -> WorldConfig {
-    WorldConfig {
-        particle_radius: R,
-        gravity: Vec3::new(0.0, -9.81, 0.0),
-        container: Aabb::new(Vec3::ZERO, size),
-        periodic: [false; 3],
-        fluid: FluidProperties { viscosity: 1.0e-6, ..FluidProperties::default() },
-        fluid_blocks: vec![Aabb::new(Vec3::new(size.x - water.x, 0.0, 0.0), Vec3::new(size.x, water.y, water.z))],
-        fluid_meshes: Vec::new(),
-        fluid_particles: Vec::new(),
-        solver: SolverConfig::Dfsph(DfsphParams::default()),
-        time_step: TimeStepParams { cfl_factor: 0.4, max_dt: 0.002, ..TimeStepParams::default() },
-        max_particles: 1_000_000,
-        emitters: Vec::new(),
-        outflows: Vec::new(),
-        domain: None,
-        device: Default::default(),
-        solids: vec![solid],
-    }
-}
-
-fn world(config: &WorldConfig, device: ComputeDevice) -> World {
-    let mut world = World::new(config.clone()).unwrap();
-    if device == ComputeDevice::Gpu {
-        let adapter = meniscus_gpu::attach(&mut world).expect("a GPU adapter (lavapipe in CI)");
-        println!("GPU: {adapter}");
-    }
-    world
+    let block = Aabb::new(Vec3::new(size.x - water.x, 0.0, 0.0), Vec3::new(size.x, water.y, water.z));
+    let mut c =
+        WorldConfig { solids: vec![solid], ..common::dfsph_config(R, Aabb::new(Vec3::ZERO, size), vec![block]) };
+    c.time_step.max_dt = 0.002;
+    c
 }
 
 /// Steps to `t_end` (s), every step's density solve within its bound and no particle outside.

@@ -20,7 +20,7 @@
 @group(0) @binding(8) var<storage, read> cells: array<u32>;
 // Boundary particles: position (xyz) and ψ (w, kg); their surface frames (normal, depth) for the no-slip
 // friction; their cell starts on the same grid. The static boundary comes first, the moving solids' particles
-// after it, with their own cell starts after the static ones (`moving_cell`), rebinned every step.
+// after it, with their own cell starts after the static ones (`boundary_row`), rebinned every step.
 @group(0) @binding(9) var<storage, read> bpos: array<vec4f>;
 @group(0) @binding(10) var<storage, read> bframe: array<vec4f>;
 @group(0) @binding(11) var<storage, read> bcells: array<u32>;
@@ -39,9 +39,11 @@
 // ψᵦ∇Wᵢᵦ in the impulse particle i gives a moving solid (read back for the rigid bodies).
 @group(0) @binding(16) var<storage, read_write> bterms: array<vec2f>;
 
-// Index in `bcells` of the moving boundary's start of cell `c` (after the static starts of every cell and the end).
-fn moving_cell(c: u32) -> u32 {
-    return c + p.dims_n.x * p.dims_n.y * p.dims_n.z + 1u;
+// The boundary particles of the three cells of the row starting at cell `first`: the static ones (`part` 0) or
+// the moving ones (`part` 1, whose starts follow the static starts of every cell and their end), as [x, y).
+fn boundary_row(first: u32, part: u32) -> vec2u {
+    let at = select(first, first + p.dims_n.x * p.dims_n.y * p.dims_n.z + 1u, part == 1u);
+    return vec2u(bcells[at], bcells[at + 3u]);
 }
 
 const MAX_NEIGHBORS: u32 = 64u;
@@ -174,8 +176,8 @@ fn densities(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_index) 
             }
         }
         for (var part = 0u; part < 2u; part++) {
-            let at = select(first, moving_cell(first), part == 1u);
-            for (var b = bcells[at]; b < bcells[at + 3u]; b++) {
+            let row = boundary_row(first, part);
+            for (var b = row.x; b < row.y; b++) {
                 let xb = bpos[b];
                 let d = xi - xb.xyz;
                 let r2 = dot(d, d);
@@ -393,8 +395,8 @@ fn non_pressure(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_inde
             for (var r = 0u; r < 9u; r++) {
                 let first = row_first_cell(c, r);
                 for (var part = 0u; part < 2u; part++) {
-                    let at = select(first, moving_cell(first), part == 1u);
-                    for (var b = bcells[at]; b < bcells[at + 3u]; b++) {
+                    let row = boundary_row(first, part);
+                    for (var b = row.x; b < row.y; b++) {
                         let xb = bpos[b];
                         let d = xi - xb.xyz;
                         let r2 = dot(d, d);
@@ -479,8 +481,8 @@ fn neighbor_counts(@builtin(workgroup_id) wg: vec3u, @builtin(local_invocation_i
             fluid += select(0u, 1u, dot(d, d) <= h2 && j != i);
         }
         for (var part = 0u; part < 2u; part++) {
-            let at = select(first, moving_cell(first), part == 1u);
-            for (var b = bcells[at]; b < bcells[at + 3u]; b++) {
+            let row = boundary_row(first, part);
+            for (var b = row.x; b < row.y; b++) {
                 let d = xi - bpos[b].xyz;
                 boundary += select(0u, 1u, dot(d, d) <= h2);
             }

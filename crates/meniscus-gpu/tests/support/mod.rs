@@ -9,3 +9,14 @@ pub fn skip_without_gpu() -> bool {
     }
     skip
 }
+
+/// A world of `config` on `device`: the CPU solver, or the GPU solver attached (which must find an adapter).
+#[allow(dead_code)]
+pub fn world(config: &meniscus_sph::WorldConfig, device: meniscus_sph::ComputeDevice) -> meniscus_sph::World {
+    let mut world = meniscus_sph::World::new(config.clone()).unwrap();
+    if device == meniscus_sph::ComputeDevice::Gpu {
+        let adapter = meniscus_gpu::attach(&mut world).expect("a GPU adapter (lavapipe in CI)");
+        println!("GPU: {adapter}");
+    }
+    world
+}

@@ -447,7 +447,7 @@ impl Solver for Dfsph {
                 let (jf, lf) = friction.get(k).copied().unwrap_or_default();
                 (s.fluid_impulse, s.fluid_angular_impulse) = (j + jf, l + lf);
             }
-            if self.moving.solids.iter().any(|s| s.body().is_some()) {
+            if self.moving.has_bodies() {
                 advance_bodies(&mut self.moving, &self.boundary, env.gravity, dt, self.particle_radius);
             }
         }
