@@ -12,8 +12,9 @@ pub(crate) const MAX_NEIGHBORS: u64 = 64;
 /// Bytes per particle in the largest per-particle binding (half the neighbour list, one u32 per neighbour).
 const BYTES_PER_PARTICLE: u64 = 2 * MAX_NEIGHBORS;
 
-/// A wgpu device for compute, created with every limit the adapter offers.
-#[derive(Debug)]
+/// A wgpu device for compute, created with every limit the adapter offers (or shared with a renderer). Clones
+/// share the device, the queue and the error slot.
+#[derive(Debug, Clone)]
 pub struct GpuDevice {
     /// The logical device.
     pub device: wgpu::Device,
@@ -62,6 +63,19 @@ async fn best_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter, GpuErr
     }
 }
 
+/// Fails unless `limits` let the DFSPH passes bind all their storage buffers.
+fn check_storage_buffers(limits: &wgpu::Limits, adapter: &str) -> Result<(), GpuError> {
+    if limits.max_storage_buffers_per_shader_stage < STORAGE_BUFFERS_NEEDED {
+        return Err(GpuError::Limit {
+            adapter: adapter.to_string(),
+            limit: "max_storage_buffers_per_shader_stage",
+            has: limits.max_storage_buffers_per_shader_stage as u64,
+            needs: STORAGE_BUFFERS_NEEDED as u64,
+        });
+    }
+    Ok(())
+}
+
 impl GpuDevice {
     /// The best adapter with compute shaders: a discrete GPU before an integrated one before a virtual or
     /// software one (lavapipe), Vulkan, Metal or DX12 before GL. `WGPU_ADAPTER_NAME` picks one by name and
@@ -75,20 +89,32 @@ impl GpuDevice {
             return Err(GpuError::NoCompute(description));
         }
         let limits = adapter.limits();
-        if limits.max_storage_buffers_per_shader_stage < STORAGE_BUFFERS_NEEDED {
-            return Err(GpuError::Limit {
-                adapter: description,
-                limit: "max_storage_buffers_per_shader_stage",
-                has: limits.max_storage_buffers_per_shader_stage as u64,
-                needs: STORAGE_BUFFERS_NEEDED as u64,
-            });
-        }
+        check_storage_buffers(&limits, &description)?;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("meniscus-gpu"),
             required_limits: limits.clone(),
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
+        Ok(Self::with_error_slot(device, queue, description, limits))
+    }
+
+    /// The solver on a device made by someone else (a viewer's, created with the adapter's limits), so that
+    /// the renderer draws the particles from the solver's buffers. Fails, naming the limit, where the device
+    /// was created with too small limits or the adapter has no compute shaders. Takes over the device's error
+    /// and device-lost handlers (their messages stop the solver instead of panicking).
+    pub fn shared(adapter: &wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Result<Self, GpuError> {
+        let info = adapter.get_info();
+        let description = format!("{} ({:?})", info.name, info.backend);
+        if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
+            return Err(GpuError::NoCompute(description));
+        }
+        let limits = device.limits();
+        check_storage_buffers(&limits, &description)?;
+        Ok(Self::with_error_slot(device, queue, description, limits))
+    }
+
+    fn with_error_slot(device: wgpu::Device, queue: wgpu::Queue, description: String, limits: wgpu::Limits) -> Self {
         let errors = Arc::new(Mutex::new(None));
         let keep = |errors: &Arc<Mutex<Option<String>>>| {
             let errors = Arc::clone(errors);
@@ -102,7 +128,7 @@ impl GpuDevice {
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| on_error(e.to_string())));
         let on_lost = keep(&errors);
         device.set_device_lost_callback(move |reason, message| on_lost(format!("device lost ({reason:?}): {message}")));
-        Ok(Self { device, queue, description, limits, errors })
+        Self { device, queue, description, limits, errors }
     }
 
     /// The error the device raised since the last call, if any (see the field).

@@ -13,12 +13,14 @@
 
 mod buffers;
 mod context;
+mod display;
 mod layout;
 mod pipelines;
 mod readback;
 mod solver;
 
 pub use context::GpuDevice;
+pub use display::{DisplayInstances, DisplayValue};
 pub use solver::GpuDfsph;
 
 use meniscus_sph::backend::Solver;
@@ -122,10 +124,16 @@ pub fn check_supported(config: &WorldConfig) -> Result<(), GpuError> {
 /// Replaces the CPU solver of `world` (built, not yet stepped) by [`GpuDfsph`] on the default adapter and
 /// returns "name (backend), room for N particles" of the adapter.
 pub fn attach(world: &mut World) -> Result<String, GpuError> {
+    check_supported(world.config())?;
+    attach_on(world, GpuDevice::new()?)
+}
+
+/// [`attach`] on a given device, e.g. one shared with a renderer ([`GpuDevice::shared`]) so that it draws the
+/// particles from the solver's buffers ([`display`]).
+pub fn attach_on(world: &mut World, gpu: GpuDevice) -> Result<String, GpuError> {
     let config = world.config().clone();
     check_supported(&config)?;
     let SolverConfig::Dfsph(params) = config.solver else { unreachable!("checked above") };
-    let gpu = GpuDevice::new()?;
     let description = format!("{}, room for {} particles", gpu.description, gpu.particle_capacity());
     world.replace_solver(GpuError::AlreadyStepped, |old, particles, _env| {
         let boundary = old.static_boundary().ok_or_else(|| unsupported("solver.method", "only \"dfsph\" runs"))?;
@@ -135,6 +143,12 @@ pub fn attach(world: &mut World) -> Result<String, GpuError> {
         Ok(Box::new(solver) as Box<dyn Solver>)
     })?;
     Ok(description)
+}
+
+/// The particles of a world stepping on [`GpuDfsph`] as render instances on its device (see
+/// [`GpuDfsph::display_instances`]); `None` when the world steps elsewhere or the host's particles are newer.
+pub fn display(world: &mut World, value: DisplayValue) -> Option<Result<DisplayInstances, String>> {
+    world.solver_as_any_mut()?.downcast_mut::<GpuDfsph>()?.display_instances(value)
 }
 
 #[cfg(test)]

@@ -38,7 +38,7 @@ pub(crate) struct Module {
 }
 
 impl Module {
-    fn new(
+    pub(crate) fn new(
         device: &wgpu::Device,
         name: &str,
         source: &str,
@@ -144,4 +144,16 @@ impl Pipelines {
         );
         Self { sort, gather, scan, dfsph }
     }
+}
+
+/// The module that writes render instances from the particle buffers (`shaders/display.wgsl`).
+pub(crate) fn display_module(device: &wgpu::Device) -> Module {
+    let entries: Vec<_> = std::iter::once(uniform(false)).chain((1..7).map(|b| storage(b, b < 5))).collect();
+    Module::new(
+        device,
+        "display",
+        &format!("{COMMON}\n{}", include_str!("shaders/display.wgsl")),
+        &entries,
+        &["display_speed", "display_density", "display_pressure"],
+    )
 }

@@ -9,6 +9,7 @@
 use crate::GpuError;
 use crate::buffers::{DeviceBuffers, Sizes, read_mapped};
 use crate::context::GpuDevice;
+use crate::display::{Display, DisplayInstances, DisplayValue};
 use crate::layout::{BoundarySlices, Grid, Params, ScanLevel, bin_boundary, dispatch_size, scan_levels};
 use crate::pipelines::Pipelines;
 use crate::readback::ReadBacks;
@@ -71,6 +72,8 @@ pub struct GpuDfsph {
     contact_walls: Option<BoundaryParticles>,
     grid: Grid,
     kernel: CubicSpline,
+    /// Render instances for a viewer on the same device, made at its first request.
+    display: Option<Display>,
 }
 
 impl GpuDfsph {
@@ -154,7 +157,20 @@ impl GpuDfsph {
             moving,
             grid,
             kernel,
+            display: None,
         })
+    }
+
+    /// The particles as they stand after the last step, written as render instances on the solver's device
+    /// (position and `value`) with the value's range; `None` while the host's particles are newer (before the
+    /// first step, after a restore: then the host's are the ones to draw).
+    pub fn display_instances(&mut self, value: DisplayValue) -> Option<Result<DisplayInstances, String>> {
+        if self.pending.is_some() {
+            return None;
+        }
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        let display = self.display.get_or_insert_with(|| Display::new(device, &self.buffers));
+        Some(display.write(device, queue, (self.buffers.n, self.groups), value))
     }
 
     /// "name (backend)" of the adapter.
@@ -506,6 +522,10 @@ impl Solver for GpuDfsph {
 
     fn moving_solids(&self) -> Option<&MovingBoundary> {
         Some(&self.moving)
+    }
+
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
 
     /// The CPU solver's state (κ̃, κ̃ᵛ, the last Δt, the clock, the bodies), so checkpoints move between devices.

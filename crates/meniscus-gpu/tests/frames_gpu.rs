@@ -80,3 +80,57 @@ fn a_frame_after_a_host_change_is_the_hosts_particles() {
     assert_eq!(frames.len(), 1, "the host's particles are the frame: nothing to wait for");
     assert_eq!(frames[0].velocities[0], Vec3::new(0.25, 0.0, 0.0));
 }
+
+/// Copies the first `bytes` of `buffer` (on `gpu`'s device) to the host.
+fn read_buffer(gpu: &meniscus_gpu::GpuDevice, buffer: &wgpu::Buffer, bytes: u64) -> Vec<u8> {
+    let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, bytes);
+    gpu.queue.submit([encoder.finish()]);
+    staging.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("mapped"));
+    gpu.device.poll(wgpu::PollType::wait_indefinitely()).expect("the GPU finished");
+    staging.slice(..).get_mapped_range().expect("mapped").to_vec()
+}
+
+#[test]
+fn display_instances_are_the_particles_and_their_field_on_the_device() {
+    use meniscus_gpu::DisplayValue;
+    if support::skip_without_gpu() {
+        return;
+    }
+    let gpu = meniscus_gpu::GpuDevice::new().expect("a GPU adapter (lavapipe in CI)");
+    let mut world = World::new(column()).expect("valid column");
+    meniscus_gpu::attach_on(&mut world, gpu.clone()).expect("attached");
+    assert!(meniscus_gpu::display(&mut world, DisplayValue::Speed).is_none(), "before the first step the host's");
+    for _ in 0..5 {
+        world.step().expect("stable");
+    }
+    let frame = world.frame();
+    let n = frame.positions.len();
+    let fields: [(DisplayValue, Vec<f32>); 3] = [
+        (DisplayValue::Speed, frame.velocities.iter().map(|v| v.length()).collect()),
+        (DisplayValue::Density, frame.densities.clone()),
+        (DisplayValue::Pressure, frame.pressures.clone()),
+    ];
+    for (value, expected) in fields {
+        let d = meniscus_gpu::display(&mut world, value).expect("on the GPU").expect("no device fault");
+        assert_eq!(d.count as usize, n);
+        let instances: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&read_buffer(&gpu, &d.buffer, n as u64 * 16));
+        for (i, inst) in instances.iter().enumerate() {
+            assert_eq!(&inst[..3], &frame.positions[i].to_array()[..], "{value:?}: position {i}");
+            let want = expected[i];
+            assert!((inst[3] - want).abs() <= 1e-6 * want.abs().max(1.0), "{value:?} {i}: {} vs {want}", inst[3]);
+        }
+        let lo = expected.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = expected.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let close = |a: f32, b: f32| (a - b).abs() <= 1e-6 * b.abs().max(1.0);
+        assert!(close(d.range.0, lo) && close(d.range.1, hi), "{value:?}: range {:?} vs ({lo}, {hi})", d.range);
+        assert!(d.range.0 < d.range.1, "{value:?}: the fluid moves and is compressed unevenly");
+    }
+    assert_eq!(world.frame().positions, frame.positions, "writing instances changes no particle");
+}

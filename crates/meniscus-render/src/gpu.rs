@@ -52,12 +52,28 @@ impl GpuContext {
 
     /// A context on an adapter chosen by the caller (e.g. one compatible with a window surface).
     pub fn from_adapter(instance: wgpu::Instance, adapter: wgpu::Adapter) -> Result<Self, RenderError> {
+        let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
+        Self::with_limits(instance, adapter, limits)
+    }
+
+    /// [`Self::from_adapter`] with every limit the adapter offers, so that a compute solver can share the
+    /// device (the viewer's, for `meniscus-gpu` to step on and the renderer to draw its buffers).
+    pub fn from_adapter_with_its_limits(instance: wgpu::Instance, adapter: wgpu::Adapter) -> Result<Self, RenderError> {
+        let limits = adapter.limits();
+        Self::with_limits(instance, adapter, limits)
+    }
+
+    fn with_limits(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+        limits: wgpu::Limits,
+    ) -> Result<Self, RenderError> {
         // Optional: lets the particle impostors keep early depth rejection while writing depth.
         let optional = wgpu::Features::SHADER_EARLY_DEPTH_TEST;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("meniscus-render"),
             required_features: adapter.features() & optional,
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            required_limits: limits,
             ..Default::default()
         }))
         .map_err(|e| RenderError::Device(e.to_string()))?;

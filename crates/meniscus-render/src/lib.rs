@@ -42,6 +42,7 @@ pub use colormap::{ColorField, ColorMap, ColorRange};
 pub use gpu::{GpuContext, RenderError};
 pub use headless::{HEADLESS_FORMAT, HeadlessRenderer, RgbaImage};
 pub use lines::probe_markers;
+pub use particles::DeviceParticles;
 pub use renderer::{RenderStats, Renderer, SceneView};
 pub use settings::{DEFAULT_SOLID_COLOR, RenderMode, RenderSettings, WaterMaterial};
 pub use surface::SurfaceMeshView;

@@ -26,6 +26,19 @@ pub(crate) fn pack_instances(frame: &Frame, field: ColorField, out: &mut Vec<Ins
     if range.0 > range.1 { (0.0, 0.0) } else { range }
 }
 
+/// Particles already on the renderer's device as instances, e.g. a GPU solver's
+/// (`meniscus_gpu::DisplayInstances`), drawn without a copy through the host ([`crate::Renderer::set_device_particles`]).
+#[derive(Debug, Clone)]
+pub struct DeviceParticles {
+    /// `count` × `[f32; 4]`: the position (m) in xyz, the colour-mapped value (of the settings' colour field)
+    /// in w; created with `VERTEX` usage on the renderer's device.
+    pub buffer: wgpu::Buffer,
+    /// Particles.
+    pub count: u32,
+    /// The value's smallest and largest finite value, what [`crate::ColorRange::Auto`] maps.
+    pub range: (f32, f32),
+}
+
 /// Pipeline and instance buffer.
 #[derive(Debug)]
 pub(crate) struct ParticlePass {
@@ -34,6 +47,8 @@ pub(crate) struct ParticlePass {
     instances: GrowBuffer,
     staging: Vec<Instance>,
     count: u32,
+    /// Drawn instead of `instances` when set by [`ParticlePass::use_device`].
+    device_instances: Option<wgpu::Buffer>,
 }
 
 impl ParticlePass {
@@ -80,7 +95,15 @@ impl ParticlePass {
             instances: GrowBuffer::new("particle instances", wgpu::BufferUsages::VERTEX),
             staging: Vec::new(),
             count: 0,
+            device_instances: None,
         }
+    }
+
+    /// Draws `particles` (already on the device) until the next [`ParticlePass::upload`]; returns their range.
+    pub(crate) fn use_device(&mut self, particles: &DeviceParticles) -> (f32, f32) {
+        self.device_instances = Some(particles.buffer.clone());
+        self.count = particles.count;
+        particles.range
     }
 
     /// Packs and uploads the particles of `frame`; returns the observed range of `field`.
@@ -92,6 +115,7 @@ impl ParticlePass {
         field: ColorField,
         stats: &mut RenderStats,
     ) -> (f32, f32) {
+        self.device_instances = None;
         let range = pack_instances(frame, field, &mut self.staging);
         self.instances.write(device, queue, bytemuck::cast_slice(&self.staging), stats);
         self.count = self.staging.len() as u32;
@@ -105,7 +129,7 @@ impl ParticlePass {
 
     /// True when particles are uploaded.
     pub(crate) fn has_particles(&self) -> bool {
-        self.count > 0 && self.instances.slice().is_some()
+        self.count > 0 && (self.device_instances.is_some() || self.instances.slice().is_some())
     }
 
     /// Draws all uploaded instances: 4 strip vertices per instance, one draw call.
@@ -119,12 +143,13 @@ impl ParticlePass {
     }
 
     fn draw_with(&self, pass: &mut wgpu::RenderPass<'_>, pipeline: &wgpu::RenderPipeline, stats: &mut RenderStats) {
-        let Some(slice) = self.instances.slice() else {
+        let slice = match &self.device_instances {
+            Some(buffer) => Some(buffer.slice(..self.count as u64 * std::mem::size_of::<Instance>() as u64)),
+            None => self.instances.slice(),
+        };
+        let Some(slice) = slice.filter(|_| self.count > 0) else {
             return;
         };
-        if self.count == 0 {
-            return;
-        }
         pass.set_pipeline(pipeline);
         pass.set_vertex_buffer(0, slice);
         pass.draw(0..4, 0..self.count);

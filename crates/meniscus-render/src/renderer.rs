@@ -11,7 +11,7 @@ use crate::diffuse::DiffusePass;
 use crate::globals::{GLOBALS_SIZE, Globals};
 use crate::legend::ScreenPasses;
 use crate::lines::LinePass;
-use crate::particles::ParticlePass;
+use crate::particles::{DeviceParticles, ParticlePass};
 use crate::pipeline::PipelineTargets;
 use crate::settings::{RenderMode, RenderSettings};
 use crate::shadow::{ShadowMap, ShadowView, light_view};
@@ -82,6 +82,8 @@ pub struct Renderer {
     screen: ScreenPasses,
     last_range: (f32, f32),
     stats: RenderStats,
+    /// Drawn instead of the frame's particles while set ([`Renderer::set_device_particles`]).
+    device_particles: Option<DeviceParticles>,
 }
 
 impl Renderer {
@@ -147,6 +149,7 @@ impl Renderer {
             lut_map,
             last_range: (0.0, 1.0),
             stats: RenderStats::default(),
+            device_particles: None,
         }
     }
 
@@ -192,6 +195,12 @@ impl Renderer {
         stats
     }
 
+    /// Draws these particles, already on the renderer's device, instead of each frame's (whose particle arrays
+    /// may then be empty), until called with `None`. Their value must be the settings' colour field.
+    pub fn set_device_particles(&mut self, particles: Option<DeviceParticles>) {
+        self.device_particles = particles;
+    }
+
     /// Sets line segments (m) drawn with the container edges, e.g. [`crate::probe_markers`]; uploaded
     /// with the next frame when they changed.
     pub fn set_markers(&mut self, segments: &[[meniscus_sph::Vec3; 2]]) {
@@ -224,7 +233,10 @@ impl Renderer {
         let s = scene.settings;
         self.update_textures(queue, s, &mut stats);
         let range = if s.mode.draws_particles() {
-            let observed = self.particles.upload(device, queue, scene.frame, s.color_field, &mut stats);
+            let observed = match &self.device_particles {
+                Some(particles) => self.particles.use_device(particles),
+                None => self.particles.upload(device, queue, scene.frame, s.color_field, &mut stats),
+            };
             s.color_range.resolve(observed)
         } else {
             self.particles.upload(device, queue, &Frame::default(), s.color_field, &mut stats);

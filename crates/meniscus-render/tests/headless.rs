@@ -371,3 +371,39 @@ fn frames_of_an_emitting_world_are_drawn_whole_as_the_count_grows() {
     }
     assert!(counts[0] < counts[1] && counts[1] < counts[2], "{counts:?}");
 }
+
+#[test]
+fn particles_on_the_device_draw_like_the_frames_own_without_an_upload() {
+    use wgpu::util::DeviceExt;
+    let Some(mut r) = renderer() else { return };
+    let mut frame = dam_break_frame();
+    for (v, p) in frame.velocities.iter_mut().zip(&frame.positions) {
+        *v = Vec3::new(4.0 * p.y, 0.0, 0.0);
+    }
+    let camera = camera_for(&frame).matrices(W as f32 / H as f32);
+    // The automatic range: it must come from the device particles when the frame has none.
+    let settings = RenderSettings::default();
+    let scene = |frame| SceneView { frame, surface: None, camera, settings: &settings, diffuse: None };
+    let from_frame = r.render(&scene(&frame)).unwrap();
+    let frame_range = r.renderer.color_range();
+    // The instances as the GPU solver writes them (`meniscus_gpu::DisplayInstances`), on the renderer's device.
+    let instances: Vec<[f32; 4]> =
+        frame.positions.iter().zip(&frame.velocities).map(|(p, v)| [p.x, p.y, p.z, v.length()]).collect();
+    let buffer = r.gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("device particles"),
+        contents: bytemuck::cast_slice(&instances),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let count = instances.len() as u32;
+    r.renderer.set_device_particles(Some(meniscus_render::DeviceParticles { buffer, count, range: frame_range }));
+    let empty = Frame { positions: Vec::new(), velocities: Vec::new(), ..frame.clone() };
+    let stats = r.render_only(&scene(&empty));
+    let from_device = r.render(&scene(&empty));
+    r.renderer.set_device_particles(None);
+    let cleared = r.render(&scene(&empty)).unwrap();
+    let (stats, from_device) = (stats.unwrap(), from_device.unwrap());
+    assert_eq!(stats.particles, count, "{stats:?}");
+    assert_eq!(stats.bytes_uploaded, 640, "the uniform block only, no instances: {stats:?}");
+    assert!(from_device.pixels == from_frame.pixels, "the device particles look exactly like the frame's");
+    assert!(cleared.pixels != from_frame.pixels, "without them the empty frame draws no particles");
+}

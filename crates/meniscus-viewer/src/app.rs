@@ -5,7 +5,7 @@ use crate::capture::{Capture, timestamp};
 use crate::input::CameraInput;
 use crate::sim::{SimCommand, SimThread, SimUpdate};
 use crate::ui::{PanelState, UiAction};
-use crate::{SceneSource, SurfaceHook, ViewerError, ViewerOptions};
+use crate::{RenderDevice, SceneSource, SurfaceHook, ViewerError, ViewerOptions};
 use meniscus_render::{
     Camera, FlyCamera, GpuContext, OrbitCamera, RenderError, RenderSettings, Renderer, SceneView, SurfaceMeshView,
 };
@@ -65,7 +65,11 @@ impl Gfx {
         let surface = instance.create_surface(window.clone()).map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
         let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, Some(&surface)))
             .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
-        let gpu = GpuContext::from_adapter(instance, adapter)?;
+        // The adapter's own limits, so the GPU solver can step on this device and be drawn from its buffers.
+        let gpu = match GpuContext::from_adapter_with_its_limits(instance.clone(), adapter.clone()) {
+            Ok(gpu) => gpu,
+            Err(_) => GpuContext::from_adapter(instance, adapter)?,
+        };
         let size = window.inner_size();
         let (w, h) = (size.width.max(1), size.height.max(1));
         let mut config = surface
@@ -136,6 +140,8 @@ struct App {
     result: Result<(), ViewerError>,
     /// Line segments marking the scene's probes (m).
     markers: Vec<[meniscus_sph::Vec3; 2]>,
+    /// The colour field the simulation thread writes into device particles.
+    color_field_sent: meniscus_render::ColorField,
 }
 
 fn initial_camera(config: &WorldConfig) -> Camera {
@@ -189,6 +195,7 @@ impl App {
             screenshot_requested: false,
             result: Ok(()),
             markers,
+            color_field_sent: Default::default(),
         };
         app.sync_diffuse_with_scene();
         if app.options.diffuse && !app.panel.diffuse {
@@ -335,6 +342,10 @@ impl App {
             self.surface_requested = wanted;
             self.sim.send(SimCommand::SetSurface(wanted));
         }
+        if self.panel.settings.color_field != self.color_field_sent {
+            self.color_field_sent = self.panel.settings.color_field;
+            self.sim.send(SimCommand::SetColorField(self.color_field_sent));
+        }
         if let Some(update) = self.sim.latest() {
             self.latest = Some(update);
         }
@@ -377,6 +388,7 @@ impl App {
             return Err(ViewerError::Io("no window yet".into()));
         };
         gfx.sync_solids(self.latest.as_ref());
+        gfx.renderer.set_device_particles(self.latest.as_ref().and_then(|u| u.device_particles.clone()));
         gfx.renderer.set_markers(&self.markers);
         let empty = meniscus_sph::Frame::default();
         let frame = self.latest.as_ref().map_or(&empty, |u| &u.frame);
@@ -436,6 +448,7 @@ impl App {
         }
 
         gfx.sync_solids(latest);
+        gfx.renderer.set_device_particles(latest.and_then(|u| u.device_particles.clone()));
         gfx.renderer.set_markers(&self.markers);
         let empty = meniscus_sph::Frame::default();
         let frame = latest.map_or(&empty, |u| &u.frame);
@@ -512,6 +525,12 @@ impl ApplicationHandler for App {
         match Gfx::new(event_loop, window) {
             Ok(gfx) => {
                 gfx.window.request_redraw();
+                let shared = RenderDevice {
+                    adapter: gfx.gpu.adapter.clone(),
+                    device: gfx.gpu.device.clone(),
+                    queue: gfx.gpu.queue.clone(),
+                };
+                self.sim.send(SimCommand::ShareDevice(Box::new(shared)));
                 self.gfx = Some(gfx);
                 if self.options.record {
                     self.toggle_recording();

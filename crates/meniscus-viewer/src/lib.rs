@@ -7,6 +7,7 @@
 
 mod app;
 mod capture;
+mod device_view;
 mod input;
 pub mod sim;
 mod ui;
@@ -15,6 +16,7 @@ use meniscus_sph::DiffuseParams;
 use meniscus_sph::{Frame, Vec3, WorldConfig};
 use std::path::PathBuf;
 
+pub use device_view::RenderDevice;
 pub use meniscus_render::{ColorField, ColorMap, RenderMode};
 
 /// Where the viewer finds scenes: implemented by the CLI over `meniscus-io`, so the viewer itself parses

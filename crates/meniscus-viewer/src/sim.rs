@@ -2,6 +2,8 @@
 //! bounded channel so the UI thread never waits for the solver.
 
 use crate::SurfaceHook;
+use crate::device_view::{GpuAttach, RenderDevice, device_particles};
+use meniscus_render::{ColorField, DeviceParticles};
 use meniscus_sph::{ComputeDevice, Frame, StepStats, TriangleMesh, Vec3, World, WorldConfig};
 use meniscus_sph::{DiffuseParams, DiffuseParticles};
 use std::sync::Arc;
@@ -31,6 +33,11 @@ pub enum SimCommand {
     SetSurface(bool),
     /// Simulate spray, foam and bubbles with these parameters, or stop (`None`); kept across resets.
     SetDiffuse(Option<DiffuseParams>),
+    /// The renderer's device: the GPU solver steps on it from now on (a running GPU world moves there) and the
+    /// updates carry its particles as [`SimUpdate::device_particles`] instead of copies.
+    ShareDevice(Box<RenderDevice>),
+    /// The field the renderer colours particles by (the value written into the device particles).
+    SetColorField(ColorField),
     /// End the thread.
     Quit,
 }
@@ -41,8 +48,13 @@ pub type Mesh = (Vec<Vec3>, Vec<Vec3>, Vec<u32>);
 /// What the thread reports after steps.
 #[derive(Debug, Clone)]
 pub struct SimUpdate {
-    /// Snapshot of the state.
+    /// Snapshot of the state; its particle arrays are empty when [`Self::device_particles`] holds them.
     pub frame: Frame,
+    /// Fluid particles in the state.
+    pub particles: usize,
+    /// The particles on the renderer's device (the GPU solver stepping on the shared device, no surface
+    /// reconstruction asked for): the renderer draws these ([`meniscus_render::Renderer::set_device_particles`]).
+    pub device_particles: Option<DeviceParticles>,
     /// Statistics of the last step.
     pub stats: StepStats,
     /// Steps per wall-clock second over the last second (1/s).
@@ -125,6 +137,8 @@ struct SimLoop {
     solids_inside: Arc<Vec<bool>>,
     device: String,
     diffuse: Option<DiffuseParams>,
+    gpu: GpuAttach,
+    color_field: ColorField,
 }
 
 impl SimLoop {
@@ -146,6 +160,8 @@ impl SimLoop {
             solids_inside: Arc::default(),
             device: "CPU".into(),
             diffuse: None,
+            gpu: GpuAttach::default(),
+            color_field: ColorField::default(),
         };
         s.reset(config);
         s
@@ -156,8 +172,9 @@ impl SimLoop {
             Ok(mut w) => {
                 self.device = "CPU".into();
                 self.error = None;
+                self.gpu.on_shared = false;
                 if w.config().device == ComputeDevice::Gpu {
-                    match meniscus_gpu::attach(&mut w) {
+                    match self.gpu.attach(&mut w) {
                         Ok(adapter) => self.device = format!("GPU: {adapter}"),
                         Err(e) => self.error = Some(format!("{e} (running on the CPU)")),
                     }
@@ -238,6 +255,13 @@ impl SimLoop {
                 self.diffuse = params;
                 self.apply_diffuse();
             }
+            SimCommand::ShareDevice(device) => {
+                self.gpu.share(*device);
+                if self.device.starts_with("GPU") {
+                    self.move_to(ComputeDevice::Gpu);
+                }
+            }
+            SimCommand::SetColorField(field) => self.color_field = field,
             SimCommand::Quit => {}
         }
         self.dirty = true;
@@ -246,13 +270,15 @@ impl SimLoop {
     /// Rebuilds the world on `device` and continues it from the current state.
     fn move_to(&mut self, device: ComputeDevice) {
         let Some(old) = &self.world else { return };
-        let config = WorldConfig { device, ..old.config().clone() };
+        let (config, state) = (WorldConfig { device, ..old.config().clone() }, old.state());
+        let gpu = &mut self.gpu;
         let moved = World::new(config).map_err(|e| e.to_string()).and_then(|mut w| {
+            gpu.on_shared = false;
             let adapter = match device {
-                ComputeDevice::Gpu => format!("GPU: {}", meniscus_gpu::attach(&mut w).map_err(|e| e.to_string())?),
+                ComputeDevice::Gpu => format!("GPU: {}", gpu.attach(&mut w).map_err(|e| e.to_string())?),
                 ComputeDevice::Cpu => "CPU".to_string(),
             };
-            w.restore_state(old.state()).map_err(|e| e.to_string())?;
+            w.restore_state(state).map_err(|e| e.to_string())?;
             Ok((w, adapter))
         });
         match moved {
@@ -311,8 +337,36 @@ impl SimLoop {
         }
     }
 
+    /// The particles on the renderer's device, when the world steps there and no surface is wanted (a surface
+    /// is built from host particles); stale read-backs asked for before are dropped.
+    fn next_device_particles(&mut self) -> Option<DeviceParticles> {
+        let wants_host = self.surface_on && self.surface_hook.is_some();
+        let w = self.world.as_mut().filter(|_| self.gpu.on_shared && !wants_host)?;
+        match device_particles(w, self.color_field)? {
+            Ok(particles) => {
+                if w.frames_pending() > 0 {
+                    let _ = w.take_frames(true);
+                }
+                Some(particles)
+            }
+            Err(e) => {
+                self.error = Some(e);
+                self.playing = false;
+                None
+            }
+        }
+    }
+
     fn send(&mut self) {
-        let Some(frame) = self.next_frame() else { return };
+        let device_particles = self.next_device_particles();
+        let frame = match (&device_particles, &self.world) {
+            (Some(_), Some(w)) => w.frame_without_particles(),
+            _ => match self.next_frame() {
+                Some(frame) => frame,
+                None => return,
+            },
+        };
+        let particles = device_particles.as_ref().map_or(frame.len(), |d| d.count as usize);
         let stats = self.world.as_ref().map_or_else(StepStats::default, World::last_stats);
         let rate = if self.playing { self.steps_per_second } else { 0.0 };
         let surface = match &self.surface_hook {
@@ -321,6 +375,8 @@ impl SimLoop {
         };
         let update = SimUpdate {
             frame,
+            particles,
+            device_particles,
             stats,
             steps_per_second: rate,
             surface,
@@ -496,6 +552,47 @@ mod tests {
         assert_eq!(later.frame.len(), first.frame.len(), "every particle in each frame");
         assert!(later.frame.time > first.frame.time && later.error.is_none(), "{:?}", later.error);
         assert!(later.frame.positions != first.frame.positions, "the frames follow the simulation");
+    }
+
+    /// A device as the viewer makes one for its window: on the default adapter, with the adapter's limits.
+    fn render_device() -> RenderDevice {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
+            .expect("a GPU adapter (lavapipe in CI)");
+        let gpu = meniscus_render::GpuContext::from_adapter_with_its_limits(instance, adapter).expect("a device");
+        RenderDevice { adapter: gpu.adapter, device: gpu.device, queue: gpu.queue }
+    }
+
+    #[test]
+    fn on_the_shared_device_the_updates_carry_the_particles_there_and_no_copies() {
+        let config = WorldConfig { device: ComputeDevice::Gpu, ..small_config() };
+        let hook: SurfaceHook = Box::new(|f: &Frame| (f.positions.clone(), f.positions.clone(), vec![0, 1, 2]));
+        let sim = SimThread::spawn(config, false, Some(hook));
+        let own = wait_for(&sim, |u| u.device.starts_with("GPU") || u.error.is_some());
+        assert!(own.error.is_none() && own.device_particles.is_none(), "{:?}", own.error);
+        sim.send(SimCommand::ShareDevice(Box::new(render_device())));
+        sim.send(SimCommand::Step);
+        let shared = wait_for(&sim, |u| u.frame.step == 1 && u.device_particles.is_some());
+        assert!(shared.device.contains("drawn from its buffers") && shared.error.is_none(), "{}", shared.device);
+        let d = shared.device_particles.as_ref().expect("checked");
+        assert_eq!((d.count, shared.particles), (125, 125), "every particle, on the device");
+        assert!(shared.frame.positions.is_empty(), "no particle copied back");
+        assert!(d.range.1 > 0.0, "the speeds' range after a step under gravity: {:?}", d.range);
+        sim.send(SimCommand::SetColorField(ColorField::Density));
+        sim.send(SimCommand::Step);
+        let density = wait_for(&sim, |u| u.frame.step == 2);
+        let range = density.device_particles.expect("still on the device").range;
+        assert!(range.0 > 500.0 && range.1 < 1500.0, "densities near 1000 kg/m³: {range:?}");
+        // A surface is built from host particles: the frames are copied back again while it is on.
+        sim.send(SimCommand::SetSurface(true));
+        sim.send(SimCommand::Step);
+        let copied = wait_for(&sim, |u| u.frame.step == 3 && u.surface.is_some());
+        assert!(copied.device_particles.is_none() && copied.frame.len() == 125);
+        sim.send(SimCommand::SetDevice(ComputeDevice::Cpu));
+        sim.send(SimCommand::SetSurface(false));
+        sim.send(SimCommand::Step);
+        let cpu = wait_for(&sim, |u| u.frame.step == 4);
+        assert!(cpu.device == "CPU" && cpu.device_particles.is_none() && cpu.frame.len() == 125);
     }
 
     #[test]

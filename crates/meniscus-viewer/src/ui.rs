@@ -208,7 +208,7 @@ fn stats_section(ui: &mut egui::Ui, s: &PanelState, latest: Option<&SimUpdate>) 
         if let Some(u) = latest {
             row("steps/s", format!("{:.0}", u.steps_per_second));
             row("solver on", u.device.clone());
-            row("particles", format!("{}", u.frame.len()));
+            row("particles", format!("{}", u.particles));
             if !u.solid_meshes.is_empty() {
                 row("solids", format!("{} ({} moving)", u.solid_meshes.len(), u.frame.solids.len()));
             }

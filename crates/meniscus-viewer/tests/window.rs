@@ -72,6 +72,12 @@ impl SceneSource for TestScenes {
     fn load(&self, name: &str) -> Result<WorldConfig, String> {
         match name {
             "small_dam" => Ok(small_dam()),
+            "small_dam_gpu" => Ok(WorldConfig { device: meniscus_sph::ComputeDevice::Gpu, ..small_dam() }),
+            // The same tank with a few drops of fluid in a far corner instead of the column.
+            "dry" => {
+                let corner = Aabb::new(Vec3::new(0.76, 0.0, 0.0), Vec3::new(0.8, 0.04, 0.04));
+                Ok(WorldConfig { fluid_blocks: vec![corner], ..small_dam() })
+            }
             other => Err(format!("unknown scene {other}")),
         }
     }
@@ -150,6 +156,49 @@ fn viewer_opens_renders_frames_and_exits_on_scripted_close() {
     // The obstacle is drawn in its terracotta material (redder than green, greener than blue).
     let solid = pixels.chunks(4).filter(|c| c[0] as i32 > c[1] as i32 + 25 && c[1] > c[2] && c[0] > 60).count();
     assert!(solid > 200, "{solid} solid-coloured pixels");
+}
+
+/// Run in a child process (a process opens the viewer once): `MENISCUS_PROBE_SCENE` drawn as particles for
+/// 30 frames, the screenshot on exit saved to `MENISCUS_PROBE_SHOT`.
+#[test]
+#[ignore = "child process of the_gpu_solver_is_drawn_from_its_buffers_on_the_windows_device"]
+fn probe_screenshot_after_30_frames() {
+    let var = |k: &str| std::env::var(k).unwrap_or_else(|_| panic!("{k} not set"));
+    let mut options = ViewerOptions::new();
+    options.scene = Some(var("MENISCUS_PROBE_SCENE"));
+    options.window_size = (640, 400);
+    options.exit_after_frames = Some(30);
+    options.screenshot_on_exit = Some(var("MENISCUS_PROBE_SHOT").into());
+    options.output_dir = std::env::temp_dir();
+    run(options, Box::new(TestScenes)).expect("viewer run");
+}
+
+/// The screenshot (RGBA8) of `scene` after 30 frames, from a child process.
+fn screenshot_after_30_frames(scene: &str, dir: &std::path::Path) -> Vec<u8> {
+    let shot = dir.join(format!("{scene}.png"));
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--ignored", "--exact", "probe_screenshot_after_30_frames", "--nocapture"])
+        .env("MENISCUS_PROBE_SCENE", scene)
+        .env("MENISCUS_PROBE_SHOT", &shot)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{scene}: {}", String::from_utf8_lossy(&out.stderr));
+    meniscus_io::image::read_png_rgba8(&shot).expect("screenshot written on exit").2
+}
+
+#[test]
+fn the_gpu_solver_is_drawn_from_its_buffers_on_the_windows_device() {
+    if !windowed("the windowed GPU viewer test") {
+        return;
+    }
+    // On the GPU the frames sent to the window carry no particles (the sim tests check that); whatever fluid
+    // the screenshot shows came from the solver's buffers on the window's device.
+    let dir = tempfile::tempdir().unwrap();
+    let wet = screenshot_after_30_frames("small_dam_gpu", dir.path());
+    let dry = screenshot_after_30_frames("dry", dir.path());
+    let changed = wet.chunks(4).zip(dry.chunks(4)).filter(|(a, b)| (0..3).any(|k| a[k].abs_diff(b[k]) > 40)).count();
+    // The 0.2 × 0.3 m column covers about 5 % of the 640 × 400 view.
+    assert!(changed > 4000, "{changed} pixels show the fluid");
 }
 
 #[test]

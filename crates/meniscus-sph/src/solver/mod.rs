@@ -234,6 +234,12 @@ pub trait Solver: Send + std::fmt::Debug {
     fn moving_solids(&self) -> Option<&crate::boundary::MovingBoundary> {
         None
     }
+
+    /// The solver as `Any`, for solvers defined in other crates that offer more than this trait (the GPU
+    /// solver's render instances); `None` for the solvers of this crate.
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        None
+    }
 }
 
 /// The largest speed in `velocities` (m/s).

@@ -58,8 +58,14 @@ impl World {
         self.requested.len()
     }
 
-    /// [`Self::frame`] without the particle arrays (no read-back).
-    pub(super) fn frame_without_particles(&self) -> Frame {
+    /// The solver as `Any` ([`crate::backend::Solver::as_any_mut`]), to reach a solver of another crate by its type.
+    pub fn solver_as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        self.solver.as_any_mut()
+    }
+
+    /// [`Self::frame`] without the particle arrays (no read-back), e.g. for a viewer that draws the particles
+    /// from the GPU solver's buffers.
+    pub fn frame_without_particles(&self) -> Frame {
         Frame {
             time: self.time as crate::Real,
             step: self.steps,
