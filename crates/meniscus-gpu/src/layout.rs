@@ -107,7 +107,8 @@ pub(crate) fn bin_boundary(grid: &Grid, particles: BoundarySlices) -> BinnedBoun
     let pos_psi = pick(&|b| positions[b].extend(psi[b]).to_array());
     let frames = pick(&|b| frames[b]);
     let velocities = pick(&|b| velocities.map_or([0.0, 0.0, 0.0, 1.0], |v| v[b]));
-    BinnedBoundary { pos_psi, frames, velocities, starts }
+    let order = keyed.iter().map(|&(_, b)| b).collect();
+    BinnedBoundary { pos_psi, frames, velocities, starts, order }
 }
 
 /// The arrays [`bin_boundary`] sorts; no velocities: a static boundary (at rest, with friction).
@@ -126,6 +127,8 @@ pub(crate) struct BinnedBoundary {
     pub frames: Vec<[f32; 4]>,
     pub velocities: Vec<[f32; 4]>,
     pub starts: Vec<u32>,
+    /// The particle (index into the slices) in each binned slot; those outside the grid are left out.
+    pub order: Vec<u32>,
 }
 
 #[cfg(test)]

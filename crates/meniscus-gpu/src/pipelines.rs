@@ -157,3 +157,17 @@ pub(crate) fn display_module(device: &wgpu::Device) -> Module {
         &["display_speed", "display_density", "display_pressure"],
     )
 }
+
+/// The module that sums the fluid's impulse on each moving boundary particle (`shaders/impulses.wgsl`).
+pub(crate) fn impulses_module(device: &wgpu::Device) -> Module {
+    let moving = wgpu::BindGroupLayoutEntry { binding: 6, ..uniform(false) };
+    let entries: Vec<_> =
+        std::iter::once(uniform(false)).chain((1..6).map(|b| storage(b, b < 5))).chain([moving]).collect();
+    Module::new(
+        device,
+        "impulses",
+        &format!("{COMMON}\n{}", include_str!("shaders/impulses.wgsl")),
+        &entries,
+        &["boundary_impulses"],
+    )
+}

@@ -19,7 +19,6 @@ use meniscus_sph::backend::FRICTION_EPS;
 use meniscus_sph::backend::MIN_NEIGHBORS_FOR_DIVERGENCE;
 use meniscus_sph::backend::ParticleScan;
 use meniscus_sph::backend::{Environment, FluidNeighbors, Solver, StepReport};
-use meniscus_sph::kernels::CubicSpline;
 use meniscus_sph::{DfsphParams, DfsphState, MovingBoundary, Real, SolidPose, SolverState, Vec3, WorldConfig};
 
 mod moving;
@@ -71,9 +70,12 @@ pub struct GpuDfsph {
     /// The static boundary the bodies' contacts meet (only with rigid bodies).
     contact_walls: Option<BoundaryParticles>,
     grid: Grid,
-    kernel: CubicSpline,
     /// Render instances for a viewer on the same device, made at its first request.
     display: Option<Display>,
+    /// The moving boundary particle in each binned slot of this step (`layout::BinnedBoundary::order`).
+    moving_order: Vec<u32>,
+    /// The pass that sums the fluid's impulse per moving boundary particle, made at the first rigid-body step.
+    body_impulses: Option<moving::BodyImpulses>,
 }
 
 impl GpuDfsph {
@@ -156,8 +158,9 @@ impl GpuDfsph {
             contact_walls: moving.has_bodies().then(|| boundary.clone()),
             moving,
             grid,
-            kernel,
             display: None,
+            moving_order: Vec::new(),
+            body_impulses: None,
         })
     }
 

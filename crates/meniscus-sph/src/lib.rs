@@ -60,7 +60,7 @@ pub mod backend {
     pub use crate::boundary::sampling::SamplingParams;
     pub use crate::boundary::wall_tables::{FRICTION_EPS, WallRegion};
     pub use crate::neighbors::{UniformGrid, brute_force_neighbors};
-    pub use crate::rigid::coupling::{advance_free_bodies, fluid_impulses_from};
+    pub use crate::rigid::coupling::{advance_free_bodies, impulses_from_boundary_particles};
     pub use crate::solver::dfsph_bender2017::MIN_NEIGHBORS_FOR_DIVERGENCE;
     pub use crate::solver::nonpressure::{lattice_laplacian_response, lattice_shear_response};
     pub use crate::solver::{Environment, FluidNeighbors, Solver, StepReport};

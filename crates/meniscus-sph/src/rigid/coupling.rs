@@ -81,18 +81,20 @@ pub(crate) fn fluid_impulses(
     sum_in_chunks(x.len(), n, chunk)
 }
 
-/// The fluid's impulse (N·s) and angular impulse (N·m·s) on every moving solid, as the CPU DFSPH solver reduces
-/// them (Akinci et al. 2012, §5), for a solver that keeps its own stiffnesses (the GPU's): `coefficients[i]` is
-/// particle i's m (Δt_div κ̃ᵢᵛ + Δt κ̃ᵢ) (m⁵/s: the factor of ψᵦ∇Wᵢᵦ in its impulse, the applied stiffnesses
-/// with their warm starts), 0 where it gave none.
-pub fn fluid_impulses_from(
-    moving: &MovingBoundary,
-    x: &[Vec3],
-    coefficients: &[Real],
-    kernel: &CubicSpline,
-) -> Vec<(Vec3, Vec3)> {
-    let impulses = Impulses { mass: 1.0, divergence: (1.0, coefficients), pressure: (0.0, coefficients) };
-    fluid_impulses(moving, x, &CouplingInput { impulses, kernel }, |i| coefficients[i] != 0.0)
+/// The fluid's impulse (N·s) and angular impulse (N·m·s) on every moving solid (about the centre of mass for rigid
+/// bodies, the world origin for kinematic solids, as [`fluid_impulses`]), summed from the impulse on each of their
+/// boundary particles, for a solver that reduces those itself (the GPU's): `per_particle` holds (b, Jᵦ), b the
+/// index into `moving`'s particles and Jᵦ = Σᵢ m (Δt_div κ̃ᵢᵛ + Δt κ̃ᵢ) ψᵦ ∇Wᵢᵦ (Akinci et al. 2012, §5), added in
+/// the order given.
+pub fn impulses_from_boundary_particles(moving: &MovingBoundary, per_particle: &[(u32, Vec3)]) -> Vec<(Vec3, Vec3)> {
+    let centres: Vec<Vec3> = moving.solids.iter().map(|s| s.body().map_or(Vec3::ZERO, |b| b.position)).collect();
+    let mut total = vec![(Vec3::ZERO, Vec3::ZERO); moving.solids.len()];
+    for &(b, j) in per_particle {
+        let k = moving.solid_of[b as usize] as usize;
+        total[k].0 += j;
+        total[k].1 += (moving.positions[b as usize] - centres[k]).cross(j);
+    }
+    total
 }
 
 /// The CPU DFSPH solver's rigid-body step for other crates' solvers: every dynamic body of `moving` over `dt` (s)
