@@ -11,16 +11,28 @@ use meniscus_sph::World;
 
 fn main() {
     let method = std::env::args().nth(1).unwrap_or_else(|| "flip".into());
+    let reseed = std::env::args().nth(2).is_none_or(|a| a != "off");
     for name in ["dam_break", "double_dam_break"] {
         let builtin = BUILTIN_SCENES.iter().find(|s| s.name == name).unwrap();
         let text = with_solver_method(builtin.toml, &method).unwrap();
         let scene = parse_scene(&text, &format!("builtin:{name}"), name, None).unwrap();
-        let mut world = World::new(scene.world.clone()).unwrap();
+        let mut config = scene.world.clone();
+        if let meniscus_sph::SolverConfig::Flip(p) = &mut config.solver {
+            p.reseed = reseed;
+        }
+        let mut world = World::new(config).unwrap();
+        world.step().unwrap();
+        let v0 = world.grid_report().unwrap().liquid_volume;
+        let mut moved = 0usize;
         let (dx, origin) = (world.config().support_radius(), world.config().container.min);
         let size = world.config().container.max - origin;
         let dims = (size / dx).ceil().as_uvec3().to_array().map(|d| d as usize);
         for t in [1.0, 2.0, 3.0, 4.0] {
-            world.run_until(t, |_| {}).unwrap();
+            while world.time() < t {
+                world.step().unwrap();
+                moved += world.grid_report().unwrap().reseeded;
+            }
+            let drift = world.grid_report().unwrap().liquid_volume / v0 - 1.0;
             let mut count = vec![0u32; dims[0] * dims[1] * dims[2]];
             let index = |c: [usize; 3]| c[0] + dims[0] * (c[1] + dims[1] * c[2]);
             for x in &world.particles().positions {
@@ -51,11 +63,12 @@ fn main() {
             let share = |n: u64| 100.0 * n as f64 / interior.max(1) as f64;
             println!(
                 "{name} ({method}) t = {t} s: {interior} interior cells, mean {:.2} markers, {:.1} % with 6–10, {:.2} % \
-                 with < 4, {:.2} % with > 12",
+                 with < 4, {:.2} % with > 12; {moved} markers moved so far, volume {:+.2} %",
                 sum as f64 / interior.max(1) as f64,
                 share(even),
                 share(few),
-                share(many)
+                share(many),
+                100.0 * drift
             );
         }
     }

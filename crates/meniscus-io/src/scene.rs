@@ -244,6 +244,7 @@ struct FlipSection {
     pressure_tolerance: Option<Real>,
     max_pressure_iterations: Option<u32>,
     preconditioner: Option<Preconditioner>,
+    reseed: Option<bool>,
 }
 
 /// The grid solver's pressure preconditioner.
@@ -270,6 +271,7 @@ impl FlipSection {
                 Some(Preconditioner::Mic0) => FlipPreconditioner::Mic0,
                 Some(Preconditioner::Multigrid) => FlipPreconditioner::Multigrid,
             },
+            reseed: self.reseed.unwrap_or(d.reseed),
         }
     }
 }

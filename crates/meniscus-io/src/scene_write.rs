@@ -385,6 +385,7 @@ fn write_solver(t: &mut String, solver: &SolverConfig, nu: Real) {
                 meniscus_sph::FlipPreconditioner::Multigrid => "multigrid",
             };
             let _ = writeln!(t, "preconditioner = \"{preconditioner}\"");
+            let _ = writeln!(t, "reseed = {}", p.reseed);
         }
     }
 }

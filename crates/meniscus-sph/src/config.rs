@@ -320,6 +320,9 @@ pub struct FlipParams {
     pub max_pressure_iterations: u32,
     /// The conjugate gradients' preconditioner.
     pub preconditioner: FlipPreconditioner,
+    /// Move markers from crowded into sparse interior cells after each step's density correction, keeping the
+    /// marker count (`solver/flip_zhu2005/reseed.rs`).
+    pub reseed: bool,
 }
 
 /// The preconditioner of the grid solver's pressure (and marker-density) solves.
@@ -344,6 +347,7 @@ impl Default for FlipParams {
             pressure_tolerance: 1.0e-5,
             max_pressure_iterations: 400,
             preconditioner: FlipPreconditioner::Multigrid,
+            reseed: true,
         }
     }
 }

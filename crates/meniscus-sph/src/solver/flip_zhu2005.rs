@@ -21,6 +21,7 @@ mod extrapolate;
 mod mac;
 mod multigrid;
 mod pressure;
+mod reseed;
 pub(crate) mod seeding;
 mod solids;
 mod transfer;
@@ -75,6 +76,8 @@ pub struct GridReport {
     /// Wall time of the pressure solve (s): assembly, preconditioner and conjugate gradients (a measurement,
     /// not part of the state).
     pub pressure_seconds: f64,
+    /// Markers the reseeding moved from crowded into sparse interior cells this step (`FlipParams::reseed`).
+    pub reseeded: usize,
 }
 
 #[derive(Debug, Default)]
@@ -227,6 +230,7 @@ impl Flip {
             iterations,
             residual: (residual * dt as f64 / grid.dx as f64) as Real,
             pressure_seconds,
+            reseeded: 0,
         };
         impulses
     }
@@ -257,7 +261,31 @@ impl Flip {
         let margin = 0.25 * self.marker_spacing;
         let (x, v) = (&mut particles.positions, &mut particles.velocities);
         solids.clip_paths(grid, &b.starts, x);
-        (solids.push_out(grid, margin, x, v), iterations)
+        let pushed = solids.push_out(grid, margin, x, v);
+        self.last.reseeded = if self.params.reseed { self.reseed(particles) } else { 0 };
+        (pushed, iterations)
+    }
+
+    /// Moves markers from crowded into sparse interior cells ([`reseed`]), after the correction.
+    fn reseed(&mut self, particles: &mut FluidParticles) -> usize {
+        let b = &self.buffers;
+        let input = reseed::ReseedInput {
+            grid: &self.grid,
+            solids: &self.solids,
+            fraction: &b.fraction,
+            velocity: &b.velocity,
+            per_cell: self.per_cell.round() as u32,
+            margin: 0.25 * self.marker_spacing,
+            seed: self.time.to_bits(),
+        };
+        let markers = reseed::Markers {
+            positions: &mut particles.positions,
+            velocities: &mut particles.velocities,
+            affine: &mut self.affine,
+            pressures: &mut particles.pressures,
+        };
+        let (grid, field, dims) = (&self.grid, &b.cell_pressure, self.grid.n);
+        reseed::reseed(&input, &b.buckets, markers, |x| pressure_at(grid, field, dims, x))
     }
 
     /// Adds `dv` (m/s, gravity's Δt g) to every dynamic body's velocity: the U* the pressure solve starts from.

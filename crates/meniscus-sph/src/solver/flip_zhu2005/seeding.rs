@@ -11,7 +11,7 @@ pub(crate) fn markers_per_axis(radius: Real, dx: Real) -> usize {
 }
 
 /// A deterministic value in [−½, ½) from `i` and `k` (SplitMix64 finaliser).
-fn hash_unit(i: u64, k: u64) -> Real {
+pub(crate) fn hash_unit(i: u64, k: u64) -> Real {
     let mut z = i.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(k.wrapping_mul(0xBF58_476D_1CE4_E5B9));
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
