@@ -50,6 +50,14 @@ impl GpuContext {
         Self::from_adapter(instance, adapter)
     }
 
+    /// [`Self::new_headless`] with every limit the adapter offers, so that the GPU solver can share the device.
+    pub fn new_headless_with_its_limits() -> Result<Self, RenderError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
+            .map_err(|e| RenderError::NoAdapter(e.to_string()))?;
+        Self::from_adapter_with_its_limits(instance, adapter)
+    }
+
     /// A context on an adapter chosen by the caller (e.g. one compatible with a window surface).
     pub fn from_adapter(instance: wgpu::Instance, adapter: wgpu::Adapter) -> Result<Self, RenderError> {
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());

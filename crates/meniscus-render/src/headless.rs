@@ -56,7 +56,12 @@ impl HeadlessRenderer {
     /// A headless renderer of `width` × `height` px on the adapter chosen from the environment
     /// (`WGPU_BACKEND`, `WGPU_ADAPTER_NAME`); fails with [`RenderError::NoAdapter`] when there is none.
     pub fn new(width: u32, height: u32) -> Result<Self, RenderError> {
-        let gpu = GpuContext::new_headless()?;
+        Self::on(GpuContext::new_headless()?, width, height)
+    }
+
+    /// A headless renderer of `width` × `height` px on a given context (e.g. one made with the adapter's own
+    /// limits, [`GpuContext::from_adapter_with_its_limits`], to share with the GPU solver).
+    pub fn on(gpu: GpuContext, width: u32, height: u32) -> Result<Self, RenderError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::InvalidSize { width, height, max });

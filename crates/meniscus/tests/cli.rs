@@ -227,6 +227,22 @@ fn check_prints_the_emitters_and_outflows_and_run_reports_the_totals() {
 }
 
 #[test]
+fn bench_draws_the_gpu_particles_from_the_solvers_buffers_and_refuses_draw_on_the_cpu() {
+    if common::skip("GPU", "bench_draws_the_gpu_particles_from_the_solvers_buffers_and_refuses_draw_on_the_cpu") {
+        return;
+    }
+    let o = meniscus(&["bench", "--device", "gpu", "--draw", "--particles", "3000", "--steps", "2"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for part in ["steps alone", "from the solver's buffers", "from particles copied back"] {
+        assert!(stdout.contains(part), "{part}: {stdout}");
+    }
+    let o = meniscus(&["bench", "--draw", "--steps", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--draw needs --device gpu"));
+}
+
+#[test]
 fn device_gpu_runs_a_scene_and_refuses_what_it_cannot_run() {
     if common::skip("GPU", "device_gpu_runs_a_scene_and_refuses_what_it_cannot_run") {
         return;

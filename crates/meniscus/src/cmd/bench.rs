@@ -38,6 +38,10 @@ pub struct BenchArgs {
     /// DFSPH: what a step keeps of its fluid pairs, instead of the scene's `solver.dfsph.pair_gradients`.
     #[arg(long, value_enum)]
     pub pair_gradients: Option<super::PairGradientsArg>,
+    /// With `--device gpu`: also draw the particles after every step as the viewer does (1280 × 720, on the
+    /// solver's own device, straight from its buffers, no image read back) and report steps per second drawn.
+    #[arg(long)]
+    pub draw: bool,
 }
 
 /// `--boundary` of `meniscus bench`.
@@ -76,6 +80,12 @@ pub fn run(args: &BenchArgs) -> CommandResult {
         let natural = World::new(probe).map_err(input_error)?.particle_count();
         let scale = (natural as f64 / target.max(1) as f64).cbrt() as f32;
         scene.world.particle_radius *= scale;
+    }
+    if args.draw {
+        if args.until.is_some() || scene.world.device != meniscus_sph::ComputeDevice::Gpu {
+            return Err(input_error(anyhow::anyhow!("--draw needs --device gpu and times steps (no --until)")));
+        }
+        return with_threads(args.threads, || super::bench_draw::measure(scene.world, args))?;
     }
     match args.until {
         Some(t) => with_threads(args.threads, || per_simulated_second(scene.world, args, t))?,

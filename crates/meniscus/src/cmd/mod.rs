@@ -1,6 +1,7 @@
 //! Subcommands, one file each, plus the error type that maps failures to exit codes.
 
 pub mod bench;
+mod bench_draw;
 pub mod check;
 pub mod checkpointing;
 pub mod convert;
