@@ -9,7 +9,8 @@
 //! target and reads pixels back as RGBA8. No window code and no file IO live here.
 //!
 //! Cost per frame, whatever the particle count: a fixed handful of draw calls plus one per solid (see
-//! [`RenderStats`]) and one upload of 16 bytes per particle, into buffers that only grow; solid meshes are
+//! [`RenderStats`]) and one upload of 16 bytes per particle, into buffers that only grow (none for particles already on the
+//! device, [`Renderer::set_device_particles`]); solid meshes are
 //! uploaded once ([`Renderer::set_solids`]), their transforms (112 bytes per solid) only when a pose changes.
 
 mod buffers;
