@@ -82,7 +82,7 @@ pub(crate) fn fluid_impulses(
 }
 
 /// The fluid's impulse (N·s) and angular impulse (N·m·s) on every moving solid (about the centre of mass for rigid
-/// bodies, the world origin for kinematic solids, as [`fluid_impulses`]), summed from the impulse on each of their
+/// bodies, the world origin for kinematic solids, as the CPU solver sums them), summed from the impulse on each of their
 /// boundary particles, for a solver that reduces those itself (the GPU's): `per_particle` holds (b, Jᵦ), b the
 /// index into `moving`'s particles and Jᵦ = Σᵢ m (Δt_div κ̃ᵢᵛ + Δt κ̃ᵢ) ψᵦ ∇Wᵢᵦ (Akinci et al. 2012, §5), added in
 /// the order given.
