@@ -176,7 +176,11 @@ impl SimLoop {
                 if w.config().device == ComputeDevice::Gpu {
                     match self.gpu.attach(&mut w) {
                         Ok(adapter) => self.device = format!("GPU: {adapter}"),
-                        Err(e) => self.error = Some(format!("{e} (running on the CPU)")),
+                        Err(e) => {
+                            let message = format!("{e} (running on the CPU)");
+                            eprintln!("warning: {message}");
+                            self.error = Some(message);
+                        }
                     }
                 }
                 self.solid_meshes = Arc::new(w.initial_solid_meshes());

@@ -143,6 +143,27 @@ fn view_runs_scripted_frames_under_a_display() {
     assert!(meniscus_io::image::read_png_rgba8(&shot).is_ok());
 }
 
+#[test]
+fn view_runs_the_gpu_solver_with_device_gpu_under_a_display() {
+    if skip("GPU", "the windowed GPU viewer test") || skip("DISPLAY", "the windowed GPU viewer test") {
+        return;
+    }
+    assert!(
+        have_display(),
+        "no DISPLAY: start Xvfb (Xvfb :99 & export DISPLAY=:99), or set MENISCUS_SKIP_DISPLAY_TESTS=1"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_file(dir.path());
+    let shot = dir.path().join("shot.png");
+    let r = meniscus(&["view", &scene, "--device", "gpu", "--frames", "10", "--screenshot", shot.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(!stderr.contains("running on the CPU"), "the GPU solver attached: {stderr}");
+    assert!(meniscus_io::image::read_png_rgba8(&shot).is_ok());
+    let r = meniscus(&["view", &scene, "--device", "tpu"]);
+    assert_eq!(r.status.code(), Some(2));
+}
+
 /// A headless render that succeeds says nothing with "error" in it, also where `XDG_RUNTIME_DIR` is unset (a
 /// server, a container): Mesa's Vulkan device-select layer then made libwayland print
 /// `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` twice.

@@ -8,9 +8,12 @@ use meniscus_sph::WorldConfig;
 use meniscus_viewer::{RenderMode, SceneSource, ViewerError, ViewerOptions};
 use std::path::PathBuf;
 
-/// Built-in scenes and scene files, loaded by `meniscus-io`.
+/// Built-in scenes and scene files, loaded by `meniscus-io`, each on `device` when one is given (`--device`).
 #[derive(Debug, Clone, Copy, Default)]
-pub struct IoScenes;
+pub struct IoScenes {
+    /// Instead of the scenes' `simulation.device`.
+    pub device: Option<meniscus_sph::ComputeDevice>,
+}
 
 impl SceneSource for IoScenes {
     fn builtin_names(&self) -> Vec<(String, String)> {
@@ -18,7 +21,8 @@ impl SceneSource for IoScenes {
     }
 
     fn load(&self, name_or_path: &str) -> Result<WorldConfig, String> {
-        meniscus_io::load_scene(name_or_path).map(|s| s.world).map_err(|e| e.to_string())
+        let world = meniscus_io::load_scene(name_or_path).map(|s| s.world).map_err(|e| e.to_string())?;
+        Ok(WorldConfig { device: self.device.unwrap_or(world.device), ..world })
     }
 
     fn load_probes(&self, name_or_path: &str) -> meniscus_sph::ProbeSet {
@@ -60,6 +64,10 @@ pub struct ViewArgs {
     /// Start with spray, foam and bubbles on (Ihmsen et al. 2012), whatever the scene's `[diffuse] enabled`.
     #[arg(long)]
     pub diffuse: bool,
+    /// Where the solver runs, instead of the scene's `simulation.device` (the panel switches it live). On the
+    /// GPU the window's device is shared with the solver and the particles are drawn from its buffers.
+    #[arg(long, value_enum)]
+    pub device: Option<super::DeviceArg>,
 }
 
 impl ViewArgs {
@@ -75,6 +83,7 @@ impl ViewArgs {
             frames: None,
             screenshot: None,
             diffuse: false,
+            device: None,
         }
     }
 }
@@ -106,7 +115,11 @@ pub fn open(args: &ViewArgs) -> Result<ViewOutcome, super::CommandError> {
     let surfacer = crate::surface::FrameSurfacer::default();
     options.surface =
         Some(Box::new(move |frame: &meniscus_sph::Frame| surfacer.render_buffers(frame).unwrap_or_default()));
-    match meniscus_viewer::run(options, Box::new(IoScenes)) {
+    let device = args.device.map(|d| match d {
+        super::DeviceArg::Cpu => meniscus_sph::ComputeDevice::Cpu,
+        super::DeviceArg::Gpu => meniscus_sph::ComputeDevice::Gpu,
+    });
+    match meniscus_viewer::run(options, Box::new(IoScenes { device })) {
         Ok(()) => Ok(ViewOutcome::Shown),
         Err(ViewerError::NoDisplay(m)) => Ok(ViewOutcome::NoDisplay(m)),
         Err(ViewerError::Scene(m)) => Err(input_error(anyhow::anyhow!(m))),
