@@ -25,6 +25,16 @@ fn small_config() -> WorldConfig {
     }
 }
 
+/// True (and said on stderr) when `MENISCUS_SKIP_GPU_TESTS=1` asks to skip the tests that need a GPU adapter;
+/// without it a missing adapter fails them.
+fn skip_without_gpu() -> bool {
+    let skip = std::env::var("MENISCUS_SKIP_GPU_TESTS").is_ok_and(|v| v == "1");
+    if skip {
+        eprintln!("MENISCUS_SKIP_GPU_TESTS=1: skipping this test (it needs a GPU adapter)");
+    }
+    skip
+}
+
 fn wait_for(sim: &SimThread, pred: impl Fn(&SimUpdate) -> bool) -> SimUpdate {
     let deadline = Instant::now() + Duration::from_secs(20);
     while Instant::now() < deadline {
@@ -122,6 +132,9 @@ fn solid_meshes_come_once_per_scene_with_poses_in_every_frame() {
 
 #[test]
 fn the_running_world_moves_to_the_gpu_and_back_keeping_its_state() {
+    if skip_without_gpu() {
+        return;
+    }
     let sim = SimThread::spawn(small_config(), false, None);
     sim.send(SimCommand::Step);
     sim.send(SimCommand::Step);
@@ -144,6 +157,9 @@ fn the_running_world_moves_to_the_gpu_and_back_keeping_its_state() {
 
 #[test]
 fn playing_on_the_gpu_shows_frames_copied_back_while_it_steps() {
+    if skip_without_gpu() {
+        return;
+    }
     let config = WorldConfig { device: ComputeDevice::Gpu, ..small_config() };
     let sim = SimThread::spawn(config, true, None);
     sim.send(SimCommand::SetSpeed(100.0));
@@ -166,6 +182,9 @@ fn render_device() -> RenderDevice {
 
 #[test]
 fn on_the_shared_device_the_updates_carry_the_particles_there_and_no_copies() {
+    if skip_without_gpu() {
+        return;
+    }
     let config = WorldConfig { device: ComputeDevice::Gpu, ..small_config() };
     let hook: SurfaceHook = Box::new(|f: &Frame| (f.positions.clone(), f.positions.clone(), vec![0, 1, 2]));
     let sim = SimThread::spawn(config, false, Some(hook));
