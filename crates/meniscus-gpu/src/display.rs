@@ -1,7 +1,7 @@
 //! The solver's particles as render instances on its own device (`shaders/display.wgsl`), for a viewer that
 //! shares the device: it draws them straight from the buffer, and only the value's range (8 bytes) comes back.
 
-use crate::buffers::{DeviceBuffers, read_mapped};
+use crate::buffers::{DeviceBuffers, group, read_mapped};
 use crate::pipelines::{Module, display_module};
 
 /// The particle quantity the instances carry for the colour map.
@@ -57,16 +57,7 @@ impl Display {
         let instances = buffer("display instances", (b.n as u64 * 16).max(16), U::STORAGE | U::VERTEX | U::COPY_SRC);
         let range = buffer("display range", 8, U::STORAGE | U::COPY_SRC | U::COPY_DST);
         let staging = buffer("display range staging", 8, U::MAP_READ | U::COPY_DST);
-        let entries: Vec<_> = [&b.params, &b.pos, &b.vel, &b.dens, &b.acc, &instances, &range]
-            .iter()
-            .enumerate()
-            .map(|(k, buf)| wgpu::BindGroupEntry { binding: k as u32, resource: buf.as_entire_binding() })
-            .collect();
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("display"),
-            layout: &module.layout,
-            entries: &entries,
-        });
+        let group = group(device, &module.layout, &[&b.params, &b.pos, &b.vel, &b.dens, &b.acc, &instances, &range]);
         Self { module, instances, range, staging, group }
     }
 

@@ -126,10 +126,11 @@ fn view_without_a_display_says_so_and_points_at_render() {
     assert!(err.contains("cannot open a window") && err.contains("meniscus render"), "{err}");
 }
 
-#[test]
-fn view_runs_scripted_frames_under_a_display() {
-    if skip("GPU", "the windowed viewer test") || skip("DISPLAY", "the windowed viewer test") {
-        return;
+/// `meniscus view` of the tiny scene for 10 scripted frames with `extra` arguments, under a display; the run's
+/// output and whether its screenshot reads back as a PNG. `None` when the GPU or display tests are skipped.
+fn view_ten_frames(test: &str, extra: &[&str]) -> Option<(std::process::Output, bool)> {
+    if skip("GPU", test) || skip("DISPLAY", test) {
+        return None;
     }
     assert!(
         have_display(),
@@ -138,29 +139,28 @@ fn view_runs_scripted_frames_under_a_display() {
     let dir = tempfile::tempdir().unwrap();
     let scene = scene_file(dir.path());
     let shot = dir.path().join("shot.png");
-    let r = meniscus(&["view", &scene, "--frames", "10", "--diffuse", "--screenshot", shot.to_str().unwrap()]);
+    let mut args = vec!["view", &scene, "--frames", "10", "--screenshot", shot.to_str().unwrap()];
+    args.extend(extra);
+    let r = meniscus(&args);
+    let png = meniscus_io::image::read_png_rgba8(&shot).is_ok();
+    Some((r, png))
+}
+
+#[test]
+fn view_runs_scripted_frames_under_a_display() {
+    let Some((r, png)) = view_ten_frames("the windowed viewer test", &["--diffuse"]) else { return };
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(meniscus_io::image::read_png_rgba8(&shot).is_ok());
+    assert!(png);
 }
 
 #[test]
 fn view_runs_the_gpu_solver_with_device_gpu_under_a_display() {
-    if skip("GPU", "the windowed GPU viewer test") || skip("DISPLAY", "the windowed GPU viewer test") {
-        return;
-    }
-    assert!(
-        have_display(),
-        "no DISPLAY: start Xvfb (Xvfb :99 & export DISPLAY=:99), or set MENISCUS_SKIP_DISPLAY_TESTS=1"
-    );
-    let dir = tempfile::tempdir().unwrap();
-    let scene = scene_file(dir.path());
-    let shot = dir.path().join("shot.png");
-    let r = meniscus(&["view", &scene, "--device", "gpu", "--frames", "10", "--screenshot", shot.to_str().unwrap()]);
+    let Some((r, png)) = view_ten_frames("the windowed GPU viewer test", &["--device", "gpu"]) else { return };
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
     assert!(!stderr.contains("running on the CPU"), "the GPU solver attached: {stderr}");
-    assert!(meniscus_io::image::read_png_rgba8(&shot).is_ok());
-    let r = meniscus(&["view", &scene, "--device", "tpu"]);
+    assert!(png);
+    let r = meniscus(&["view", "dam_break", "--device", "tpu"]);
     assert_eq!(r.status.code(), Some(2));
 }
 

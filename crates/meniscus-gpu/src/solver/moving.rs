@@ -4,7 +4,7 @@
 //! of the moving solids, none of the fluid).
 
 use super::GpuDfsph;
-use crate::buffers::DeviceBuffers;
+use crate::buffers::{DeviceBuffers, group};
 use crate::layout::{BoundarySlices, bin_boundary};
 use crate::pipelines::{Module, impulses_module};
 use meniscus_sph::{Real, Vec3};
@@ -33,16 +33,8 @@ impl BodyImpulses {
             contents: &[0u8; 16],
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
-        let entries: Vec<_> = [&b.params, &b.pos, &b.cells, &b.bpos, &b.bterms, &impulses, &count]
-            .iter()
-            .enumerate()
-            .map(|(k, buf)| wgpu::BindGroupEntry { binding: k as u32, resource: buf.as_entire_binding() })
-            .collect();
-        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("impulses"),
-            layout: &module.layout,
-            entries: &entries,
-        });
+        let group =
+            group(device, &module.layout, &[&b.params, &b.pos, &b.cells, &b.bpos, &b.bterms, &impulses, &count]);
         Self { module, impulses, count, group }
     }
 }
